@@ -17,6 +17,9 @@ COMMAND_MODULES: list[str] = [
     "simulate",
     "export",
     "kgts",
+    "optimise",
+    "experiment",
+    "demo",
 ]
 
 

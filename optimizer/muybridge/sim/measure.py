@@ -22,7 +22,9 @@ Definitions (all over the measured cycles only, unless "whole run"):
 - Whole run: trunk pitch / roll extremes (degrees; nose up, left side up positive), the trunk's
   up axis (flip when it points down), trunk height relative to its stance height above the
   ground under it (sag < 0, rise > 0), and simulation health (non-finite values, MuJoCo's reset
-  after a diverging step — its clock jumps back —, absurd trunk speed).
+  after a diverging step — its clock jumps back —, absurd trunk speed). `first_tilt_time`: when
+  each default validity limit was first crossed (pitch / roll 10 degrees, sag 0.2 m, rise
+  0.25 m, upside down), None if never: how long a failing run survived.
 """
 
 from __future__ import annotations
@@ -221,6 +223,8 @@ def measure_run(horse: HorseMjcf, plan: GaitPlan, S: np.ndarray, controls: np.nd
         "pitch_10deg": _first(t, np.abs(pitch) > 10),
         "roll_10deg": _first(t, np.abs(roll) > 10),
         "sag_0.2m": _first(t, height < -0.2),
+        "rise_0.25m": _first(t, height > 0.25),
+        "upside_down": _first(t, up_z <= 0),
     }
     cyc_w = np.clip(cycle_of_step[w_idx], 0, plan.cycles - 1)
     per_cycle_steps = np.bincount(cyc_w, minlength=plan.cycles)

@@ -1,0 +1,109 @@
+"""Motion grammars for an optimisation: template + seed curves + values (+ extensions) -> BNF.
+
+The seed gait's curves become the template's seed curves: sums of sinusoids as
+(offset, [(k, amplitude, phase)]) so that the numerical grammar can vary each term; other
+expressions (e.g. an optimised gait with appended functions, the terrain grammar's seed) as
+text. Extensions (`grammars/stance_warp.bnf`) are template fragments whose first rule wraps
+the motion grammar's `<prog>`; they are written in front of the template, so their first rule
+becomes the start symbol.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from .. import GRAMMAR_DIR
+from ..errors import ConfigError
+from ..ge import Grammar, parse_grammar
+from ..ge.writer import SeedCurve, write_grammar
+from ..motion.gaitfile import ExprCurve, load_gait, read_gait_blocks
+from .config import OptimiseConfig, free_mask
+
+
+def seed_curves(path: str | Path) -> list[SeedCurve]:
+    """The curves of a gait file's first block, as the Grammar Writer takes them."""
+    blocks = read_gait_blocks(path) if Path(path).suffix != ".json" else [load_gait(path)]
+    out: list[SeedCurve] = []
+    for curve in blocks[0].curves.values():
+        if not isinstance(curve, ExprCurve):
+            raise ConfigError("seed curves must be SIN expressions", file=path)
+        s = curve.sinusoids
+        text = curve.to_text()
+        if s is not None and s.to_text() == text:
+            out.append((s.offset, [(t.harmonic, t.amplitude, t.phase) for t in s.terms]))
+        else:
+            out.append(text)
+    return out
+
+
+#: Extensions: grammar fragments in grammars/NAME.bnf, put before the motion grammar (their
+#: first rule wraps <prog> and becomes the start symbol) or after it (rules the motion
+#: grammar's seed curves refer to).
+EXTENSIONS = {"stance_warp": "before", "seed_gain": "after"}
+
+
+def extension_path(name: str) -> Path:
+    p = GRAMMAR_DIR / f"{name}.bnf"
+    if name not in EXTENSIONS or not p.is_file():
+        raise ConfigError(f"no grammar extension {name!r}",
+                          hint=f"extensions: {', '.join(EXTENSIONS)}")
+    return p
+
+
+def _terms_text(terms: list[tuple[float, float, float]]) -> str:
+    from ..ge.writer import Sinusoids
+
+    return Sinusoids(0, tuple(terms)).text()[1:]  # drop the leading "0"
+
+
+def gained_curves(curves: list[SeedCurve]) -> list[SeedCurve]:
+    """The `seed_gain` extension: each seed curve with a scaled-and-shifted alternative
+    (`grammars/seed_gain.bnf`). Sums of sinusoids scale about their offset (their mean);
+    other expressions about their mean over a cycle."""
+    import numpy as np
+
+    from ..ge.writer import Sinusoids
+    from ..motion.expr import parse_expression
+
+    out: list[SeedCurve] = []
+    for c in curves:
+        if isinstance(c, str):
+            mean = float(np.mean(parse_expression(c).evaluate(t=np.arange(512) / 512)))
+            m = f"{mean:.4f}".rstrip("0").rstrip(".")
+            out.append(f"{c} | {m} + <seed_shift> + <seed_gain> * ( {c} - {m} )")
+        else:
+            offset, terms = c
+            seed = Sinusoids(offset, tuple(tuple(t) for t in terms)).text()
+            off = Sinusoids(offset, ()).text()
+            body = _terms_text(list(terms)).lstrip("+") or "0"
+            out.append(f"{seed} | {off} + <seed_shift> + <seed_gain> * ( {body} )")
+    return out
+
+
+def grammar_text(config: OptimiseConfig, free: list[str] | None = None) -> str:
+    """The BNF of the config's grammar (with `free` overriding the config's own list)."""
+    template_path = config.grammar_path()
+    before = [extension_path(e) for e in config.extensions if EXTENSIONS.get(e) == "before"]
+    after = [extension_path(e) for e in config.extensions if EXTENSIONS.get(e) == "after"]
+    for e in config.extensions:
+        extension_path(e)
+    parts = before + [template_path] + after
+    template = "\n".join(p.read_text(encoding="utf-8").rstrip("\n") + "\n" for p in parts)
+    source = " + ".join(str(p.relative_to(GRAMMAR_DIR.parent)) if p.is_relative_to(
+        GRAMMAR_DIR.parent) else str(p) for p in parts)
+    seed = config.seed_path()
+    curves = seed_curves(seed) if seed is not None else []
+    if "seed_gain" in config.extensions:
+        if "curve_varied" in template_path.read_text(encoding="utf-8"):
+            raise ConfigError("the seed_gain extension needs a template that writes seed "
+                              "curves with {{curve i}}, not {{curve_varied}}",
+                              file=config.source, hint="use it with concatenating grammars")
+        curves = gained_curves(list(curves))
+    mask = free_mask(free if free is not None else config.free)
+    return write_grammar(template, source=source, curves=curves,
+                         values=config.grammar_values, free=mask)
+
+
+def build_grammar(config: OptimiseConfig, free: list[str] | None = None) -> Grammar:
+    text = grammar_text(config, free)
+    return parse_grammar(text, source=f"{config.name}.bnf")

@@ -1,0 +1,80 @@
+"""Optimisation configs: every committed config parses; errors name the file and line."""
+
+from __future__ import annotations
+
+import pytest
+
+from muybridge.errors import ConfigError
+from muybridge.experiments.config import EXPERIMENT_DIR, load_config, load_toml, merge
+from muybridge.experiments.suite import experiment_names, load_experiment
+
+CONFIGS = sorted(p for p in EXPERIMENT_DIR.glob("*.toml") if "optimise" in load_toml(p)[0])
+
+
+@pytest.mark.parametrize("path", CONFIGS, ids=lambda p: p.stem)
+def test_committed_configs_parse(path):
+    c = load_config(path)
+    assert c.gait == "trot" and 0 < c.froude <= 4.5
+    assert c.ge.population_size >= 2
+    assert c.invalid in ("thesis", "graded")
+
+
+def test_committed_experiments_load():
+    names = experiment_names()
+    assert {"ch8-grammars", "ch8-dynamic-weights", "ch8-joint-freedom",
+            "ch8-terrain"} <= set(names)
+    for name in names:
+        exp = load_experiment(name)
+        assert exp.variants and exp.figures
+
+
+def test_thesis_defaults_when_ge_is_silent(tmp_path):
+    p = tmp_path / "c.toml"
+    p.write_text('[optimise]\nname = "x"\ngrammar = "concatenating"\n'
+                 'seed_gait = "data/seed/trot.gait"\n')
+    c = load_config(p)
+    # Table 8.1
+    assert (c.ge.population_size, c.ge.generations, c.ge.elite_size, c.ge.tournament_size,
+            c.ge.max_wraps, c.ge.max_init_depth) == (75, 50, 7, 3, 3, 10)
+    assert (c.ge.crossover_probability, c.ge.mutation_probability) == (0.9, 0.02)
+    assert c.weights == {"stride": 1.0, "duty": 1.0, "energy": 1.0, "distance": 0.0,
+                         "deviation": 0.0}
+    assert c.invalid == "thesis" and c.verify_cycles == 10 and c.tolerance == 0.15
+
+
+@pytest.mark.parametrize("body, line, message", [
+    ('[optimise]\nname = "x"\ngrammar = "concatenating"\n\n[sim]\ncycels = 3\n', 6,
+     "unknown key 'cycels' in \\[sim\\]"),
+    ('[optimise]\nname = "x"\ngrammar = "concatenating"\nfroude = 9\n', 4, "froude"),
+    ('[optimise]\nname = "x"\ngrammar = "concatenating"\n[fitness]\nduty = -1\n', 5,
+     "weight `duty`"),
+    ('[optimise]\nname = "x"\ngrammar = "concatenating"\n[grammar]\nfree = ["femur", "tail"]\n',
+     5, "unknown curves: tail"),
+    ('[optimise]\nname = "x"\ngrammar = "concatenating"\n[fitness]\ninvalid = "lenient"\n', 5,
+     "invalid"),
+    ('[optimise]\nname = "x"\n\ngrammar = "concatenating"\n[ge]\npopulation_size = 1\n', 6,
+     "population_size"),
+    ('[optimise]\nname = "x"\ngrammar = "concatenating"\n[optimize]\n', 4, "unknown section"),
+])
+def test_bad_configs_name_file_and_line(tmp_path, body, line, message):
+    p = tmp_path / "bad.toml"
+    p.write_text(body)
+    with pytest.raises(ConfigError, match=message) as info:
+        load_config(p)
+    assert str(info.value).startswith(f"{p}:{line}: ")
+
+
+def test_broken_toml_names_its_line(tmp_path):
+    p = tmp_path / "bad.toml"
+    p.write_text('[optimise]\nname = "x"\ngrammar = = 3\n')
+    with pytest.raises(ConfigError) as info:
+        load_config(p)
+    assert str(info.value).startswith(f"{p}:3: ")
+
+
+def test_merge_lays_tables_over_tables():
+    base = {"optimise": {"name": "a", "froude": 1.0}, "ge": {"seed": 1}}
+    out = merge(base, {"optimise": {"froude": 2.0}, "fitness": {"distance": 3}})
+    assert out == {"optimise": {"name": "a", "froude": 2.0}, "ge": {"seed": 1},
+                   "fitness": {"distance": 3}}
+    assert base["optimise"]["froude"] == 1.0  # not modified

@@ -1,0 +1,97 @@
+"""Phenotype -> gait motion: curve order, the stance phase warp, multi-cycle phenotypes."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from muybridge.experiments.phenotype import (
+    MAX_WARP,
+    PhenotypeError,
+    phenotype_curves,
+    phenotype_gait_text,
+    phenotype_motion,
+    phenotype_warp,
+    warp_phase,
+)
+from muybridge.motion.bones import SYM_CURVES
+from muybridge.motion.gaitfile import parse_gait_blocks
+
+# one distinct, easily checked curve per bone: curve i = i + sin(2 PI t) * (i + 1)
+CURVES = [f"{i}+{i + 1}*sin(1*2*PI*t)" for i in range(12)]
+T = np.linspace(0, 1, 41)
+
+
+def expected(i: int, phase: np.ndarray) -> np.ndarray:
+    return i + (i + 1) * np.sin(2 * np.pi * phase)
+
+
+def test_twelve_lines_are_the_sym_curves_in_order():
+    [block] = phenotype_motion("\n".join(CURVES))
+    assert tuple(block.curves) == SYM_CURVES
+    for i, name in enumerate(SYM_CURVES):
+        np.testing.assert_allclose(block.curves[name].evaluate(T), expected(i, T), atol=1e-12)
+
+
+@given(st.floats(-MAX_WARP, MAX_WARP))
+def test_warp_keeps_contact_and_cycle_and_moves_half_cycle_by_d(d):
+    assert warp_phase(0.0, d) == 0.0
+    assert warp_phase(1.0, d) == pytest.approx(1.0, abs=1e-12)
+    assert warp_phase(0.5, d) == pytest.approx(0.5 + d, abs=1e-12)
+    # monotonic: u'(t) = 1 + PI d sin(2 PI t) > 0 for |d| < 1/PI
+    u = np.array([warp_phase(t, d) for t in np.linspace(0, 1, 401)])
+    assert np.all(np.diff(u) > 0)
+
+
+def test_warp_applies_per_limb_pair_and_spares_the_neck():
+    text = "WARP -0.2 0.1\n" + "\n".join(CURVES)
+    [block] = phenotype_motion(text)
+    for i, name in enumerate(SYM_CURVES):
+        d = -0.2 if i < 5 else (0.1 if i < 9 else 0.0)
+        u = T + d * (1 - np.cos(2 * np.pi * T)) / 2  # written out independently
+        np.testing.assert_allclose(block.curves[name].evaluate(T), expected(i, u), atol=1e-12)
+    assert phenotype_warp(text)[0].fore == -0.2
+
+
+def test_warped_gait_file_is_a_plain_gait_file_with_the_same_curves():
+    text = "WARP -0.2 0.1\n" + "\n".join(CURVES)
+    [reread] = parse_gait_blocks(phenotype_gait_text(text, comments=["test"]))
+    [block] = phenotype_motion(text)
+    for name in SYM_CURVES:
+        np.testing.assert_array_equal(reread.curves[name].evaluate(T),
+                                      block.curves[name].evaluate(T))
+
+
+def test_cycles_separated_by_T_and_a_warp_holds_until_the_next():
+    second = [f"{10 * i}" for i in range(12)]
+    text = "WARP 0.1 0.1\n" + "\n".join(CURVES) + "\nT\n" + "\n".join(second) + "\nT\n" + \
+        "WARP 0 0\n" + "\n".join(CURVES)
+    blocks = phenotype_motion(text)
+    assert len(blocks) == 3
+    assert blocks[1].curves["radius"].evaluate(0.3) == pytest.approx(20.0)
+    assert [w.fore for w in phenotype_warp(text)] == [0.1, 0.1, 0.0]
+    # the third cycle is unwarped
+    np.testing.assert_allclose(blocks[2].curves["scapula"].evaluate(T), expected(0, T))
+    assert "cos" in phenotype_curves(text)[0][0] and "cos" not in phenotype_curves(text)[2][0]
+
+
+@pytest.mark.parametrize("text, message", [
+    ("\n".join(CURVES[:11]), "11 curve lines"),
+    ("WARP 0.1\n" + "\n".join(CURVES), "two numbers"),
+    ("WARP 0.5 0\n" + "\n".join(CURVES), "within"),
+    ("WARP a b\n" + "\n".join(CURVES), "must be numbers"),
+    ("\n".join(CURVES[:11] + ["1+*t"]), "curve head"),
+    ("\n".join(CURVES[:11] + ["sin(Fr)"]), "curve head"),
+])
+def test_bad_phenotypes_raise_phenotype_errors(text, message):
+    with pytest.raises(PhenotypeError, match=message):
+        phenotype_motion(text)
+
+
+def test_division_by_zero_is_a_motion_with_nonfinite_values_not_an_error():
+    [block] = phenotype_motion("\n".join(CURVES[:11] + ["1/(t-t)"]))
+    assert not math.isfinite(float(block.curves["head"].evaluate(0.2)))

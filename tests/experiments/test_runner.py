@@ -1,0 +1,135 @@
+"""`optimise`: outputs, verification, exact resume after kill -9, and executor independence."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+from helpers import comparable, tiny_config
+
+from muybridge.experiments.config import load_config
+from muybridge.experiments.phenotype import phenotype_motion
+from muybridge.experiments.runner import optimise
+from muybridge.ge import load_checkpoint
+from muybridge.motion.gaitfile import read_gait_blocks
+from muybridge.sim.control import predict_gait
+
+HERE = Path(__file__).resolve().parent
+REPO = HERE.parent.parent
+
+
+@pytest.fixture(scope="module")
+def tiny_run(tmp_path_factory):
+    d = tmp_path_factory.mktemp("tiny")
+    cfg = load_config(tiny_config(d / "tiny.toml"))
+    summary = optimise(cfg, d / "run", progress=False)
+    return d / "run", summary
+
+
+def test_run_writes_its_results(tiny_run):
+    out, summary = tiny_run
+    for name in ("config.json", "grammar.bnf", "run.json", "checkpoint.json", "stats.csv",
+                 "stats.json", "fitness.png", "best.phenotype", "best.gait", "verify.json",
+                 "summary.json", "plots/footfall.png", "plots/trunk.png"):
+        assert (out / name).is_file(), name
+    stats = json.loads((out / "stats.json").read_text())["generations"]
+    assert [r["generation"] for r in stats] == [0, 1, 2]
+    # elitism: the best never gets worse within one epoch
+    assert all(b["best"] <= a["best"] for a, b in zip(stats, stats[1:]))
+    assert summary["best"]["score"] == stats[-1]["best"]
+    assert summary["finished"] and summary["generation"] == 2
+    run = json.loads((out / "run.json").read_text())
+    assert run["seed"] == 3 and "mujoco" in run["versions"]
+
+
+def test_best_gait_file_is_the_best_phenotype(tiny_run):
+    out, _ = tiny_run
+    [from_file] = read_gait_blocks(out / "best.gait")
+    [from_phenotype] = phenotype_motion((out / "best.phenotype").read_text())
+    t = np.linspace(0, 1, 50)
+    for name, curve in from_phenotype.curves.items():
+        np.testing.assert_allclose(from_file.curves[name].evaluate(t), curve.evaluate(t),
+                                   rtol=0, atol=1e-9)
+
+
+def test_verification_against_independent_predictions(tiny_run):
+    out, summary = tiny_run
+    v = json.loads((out / "verify.json").read_text())
+    p = predict_gait("trot", 1.31, 1.24524)  # the model's hip height, as DESIGN.md gives it
+    assert v["predicted"]["stride_length"] == pytest.approx(p.stride_length, rel=1e-4)
+    assert v["predicted"]["duty_fore"] == pytest.approx(p.duty_factor_fore, rel=1e-4)
+    best = v["checks"]["best"]
+    assert best["cycles"] == 3
+    e = best["errors"]["stride_fore"]
+    assert e == pytest.approx(best["stride_fore"] / p.stride_length - 1, rel=1e-3, abs=1e-4)
+    assert best["within"]["stride_fore"] == (abs(e) <= 0.15)
+    assert best["passes"] == (best["valid"] and all(best["within"].values())
+                              and not best["out_of_range"])
+    # the unoptimised seed falls (notes: invalid under every physics setting tried)
+    seed = v["checks"]["seed"]
+    assert not seed["valid"] and seed["thesis_score"] == 10000
+    # the seed is in the grammar's language, so the best can be no worse
+    assert v["seed_score"]["score"] >= summary["best"]["score"]
+
+
+def _cli(*args: str, **kw) -> subprocess.Popen:
+    env = dict(os.environ, PYTHONPATH=str(REPO / "optimizer"))
+    return subprocess.Popen([sys.executable, "-m", "muybridge.cli", *args], env=env,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, **kw)
+
+
+@pytest.mark.slow
+def test_kill_9_then_resume_ends_with_the_uninterrupted_best(tmp_path):
+    cfg_path = tiny_config(tmp_path / "c.toml", population=8, generations=6, seed=5)
+    whole = optimise(load_config(cfg_path), tmp_path / "whole", progress=False)
+    killed = tmp_path / "killed"
+    proc = _cli("optimise", str(cfg_path), "--out", str(killed))
+    ck = killed / "checkpoint.json"
+    try:
+        deadline = time.monotonic() + 300
+        while time.monotonic() < deadline:
+            if ck.exists() and load_checkpoint(ck)["generation"] >= 2:
+                break
+            assert proc.poll() is None, "the run ended before it could be killed"
+            time.sleep(0.02)
+        else:
+            pytest.fail("no checkpoint of generation 2 within 300 s")
+        os.kill(proc.pid, signal.SIGKILL)
+    finally:
+        proc.wait(timeout=60)
+    assert proc.returncode == -signal.SIGKILL
+    assert 2 <= load_checkpoint(ck)["generation"] < 6
+    assert not (killed / "summary.json").exists()
+    resumed = _cli("optimise", "--resume", str(killed))
+    assert resumed.wait(timeout=600) == 0, resumed.stderr.read().decode()[-2000:]
+    assert comparable(killed) == comparable(tmp_path / "whole")
+    assert json.loads((killed / "summary.json").read_text())["best"]["score"] == \
+        whole["best"]["score"]
+
+
+@pytest.mark.slow
+def test_same_seed_same_results_inline_two_workers_and_ray(tmp_path):
+    cfg_path = tiny_config(tmp_path / "c.toml", population=8, generations=2, seed=7)
+    optimise(load_config(cfg_path), tmp_path / "inline", progress=False, verify_best=False)
+    optimise(load_config(cfg_path), tmp_path / "pool", workers=2, progress=False,
+             verify_best=False)
+    assert comparable(tmp_path / "pool") == comparable(tmp_path / "inline")
+    head = subprocess.Popen([sys.executable, str(HERE / "ray_head.py")], stdin=subprocess.PIPE,
+                            stdout=subprocess.PIPE, text=True)
+    try:
+        address = head.stdout.readline().strip()
+        assert ":" in address, "the Ray head did not start"
+        run = _cli("optimise", str(cfg_path), "--out", str(tmp_path / "ray"), "--ray", address,
+                   "--workers", "2", "--no-verify")
+        assert run.wait(timeout=600) == 0, run.stderr.read().decode()[-2000:]
+    finally:
+        head.stdin.close()
+        head.wait(timeout=120)
+    assert comparable(tmp_path / "ray") == comparable(tmp_path / "inline")
