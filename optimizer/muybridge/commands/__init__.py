@@ -14,6 +14,8 @@ COMMAND_MODULES: list[str] = [
     "seed",
     "map",
     "ge",
+    "export",
+    "adjusters",
 ]
 
 

@@ -1,0 +1,101 @@
+"""`muybridge export usd`: the horse as OpenUSD (UsdSkel) for DCC tools (thesis §10.3 output).
+
+Registered under `muybridge export` by `commands/export.py` (`register_usd(subparsers)`).
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from . import CommandResult, add_json_flag
+
+
+def register_usd(export_sub: argparse._SubParsersAction) -> None:
+    p = export_sub.add_parser(
+        "usd", help="UsdSkel stage: skeleton, skinned capsule/box body, one cycle per gait",
+        description="Write a UsdSkel stage (SkelRoot /Horse, Skeleton, SkelAnimations, rigidly "
+                    "skinned body) with one cycle of each natural gait at its Table 10.2 Froude "
+                    "number (adjusted by data/gaits/adjusters/ when present), optionally a "
+                    "baked KGTS plan and a physics recording as animated rigid Xforms. The "
+                    "stage is checked after writing. Layout: usd/README.md.")
+    p.add_argument("--out", type=Path, required=True, help="file to write (.usda, .usdc, .usd)")
+    p.add_argument("--plan", type=Path, metavar="PLAN",
+                   help="bake this KGTS plan file (Table 10.2 format) as the 'plan' animation")
+    p.add_argument("--record", type=Path, metavar="SIM.npz",
+                   help="physics recording (muybridge simulate --record) as rigid Xforms")
+    p.add_argument("--gaits", default="walk,trot,canter,gallop",
+                   help="comma-separated gaits to export one cycle of (default: all four)")
+    p.add_argument("--default", metavar="CLIP",
+                   help="bound animation / default variant (default: plan, else trot)")
+    p.add_argument("--fps", type=float, default=24.0,
+                   help="time codes per second (24: Blender puts time code t on frame t)")
+    p.add_argument("--model", type=Path, help="horse model file (default: the Dutch Warmblood)")
+    p.add_argument("--motion-dir", type=Path, metavar="DIR",
+                   help="per-gait motion data (default: data/gaits/motion)")
+    p.add_argument("--adjuster-dir", type=Path, metavar="DIR",
+                   help="gait adjusters (default: data/gaits/adjusters)")
+    p.add_argument("--no-adjusters", action="store_true", help="export the unadjusted motion")
+    p.add_argument("--no-geometry", action="store_true", help="skeleton and animations only")
+    add_json_flag(p)
+    p.set_defaults(handler=run_usd)
+
+
+def run_usd(args: argparse.Namespace) -> CommandResult:
+    from ..errors import ConfigError
+    from ..export.usd import (
+        UsdExportError,
+        check_usd,
+        gait_cycle_clip,
+        plan_clip,
+        read_recording,
+        write_usd,
+    )
+    from ..model import DEFAULT_MODEL, load_skeleton
+    from ..motion.gaitdata import NATURAL_GAITS, load_adjuster, load_gait_motion
+
+    if not args.fps > 0:
+        raise ConfigError(f"--fps must be positive, got {args.fps}")
+    gaits = [g.strip() for g in args.gaits.split(",") if g.strip()]
+    bad = [g for g in gaits if g not in NATURAL_GAITS]
+    if bad:
+        raise ConfigError(f"unknown gaits {bad}", hint=f"use {','.join(NATURAL_GAITS)}")
+    skeleton = load_skeleton(args.model or DEFAULT_MODEL)
+    clips = []
+    for g in gaits:
+        adjuster = None if args.no_adjusters else load_adjuster(g, args.adjuster_dir)
+        clips.append(gait_cycle_clip(skeleton, g, load_gait_motion(g, args.motion_dir),
+                                     adjuster=adjuster, fps=args.fps))
+    if args.plan is not None:
+        clips.append(plan_clip(skeleton, args.plan, fps=args.fps))
+    if not clips:
+        raise ConfigError("nothing to export", hint="give --gaits or --plan")
+    recording = read_recording(args.record, skeleton) if args.record else None
+    default = args.default or ("plan" if args.plan else "trot" if "trot" in gaits
+                               else clips[0].name)
+    summary = write_usd(args.out, skeleton, clips, default_clip=default, recording=recording,
+                        fps=args.fps, geometry=not args.no_geometry)
+    check = check_usd(args.out)
+    summary["check"] = {"checker": check.checker, "errors": check.errors,
+                        "warnings": check.warnings}
+    if not check.ok:
+        raise UsdExportError(f"the written stage fails its checks: {check.errors[0]}",
+                             file=args.out, hint=f"{len(check.errors)} error(s)")
+    lines = [f"wrote {summary['out']} ({summary['bytes'] / 1024:.0f} KiB): {summary['joints']} "
+             f"joints, {args.fps:g} time codes/s, bound animation '{default}' "
+             f"(time codes 0-{summary['end_time_code']:.2f})",
+             f"{'clip':<8} {'gait':<7} {'Fr':>5} {'f (Hz)':>7} {'samples':>8} {'end':>7}  adjusted"]
+    for c in summary["clips"]:
+        lines.append(f"{c['name']:<8} {c.get('gait', '-'):<7} {c.get('froude', 0):>5.2f} "
+                     f"{c.get('stride_frequency_hz', 0):>7.3f} {c['samples']:>8} "
+                     f"{c['end']:>7.2f}  {'yes' if c.get('adjusted') else 'no'}")
+    if summary["mesh"]:
+        lines.append(f"body mesh: {summary['mesh']['points']} points, "
+                     f"{summary['mesh']['faces']} faces, rigidly skinned")
+    if recording is not None:
+        r = summary["recording"]
+        lines.append(f"physics recording: {r['bodies']} rigid bodies, {r['duration_s']:.2f} s "
+                     f"from {r['source']}")
+    lines.append(f"checks: {check.checker}: no errors"
+                 + (f", {len(check.warnings)} warning(s)" if check.warnings else ""))
+    return CommandResult(data=summary, text="\n".join(lines))

@@ -1,0 +1,141 @@
+"""Per-gait motion data (data/gaits/motion/): derived from the trot seed with each gait's App.
+A.5 neck motion; the committed files are what the sources build; the physics-data hook."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from muybridge import DATA_DIR
+from muybridge.cli import main
+from muybridge.motion.gaitdata import (
+    NATURAL_GAITS,
+    drive_curves,
+    drive_key,
+    load_adjuster,
+    load_gait_motion,
+)
+from muybridge.motion.gaitfile import GaitFileError, GaitMotion, load_gait, read_gait, write_gait
+from muybridge.seed.per_gait import load_sources, write_motion_data
+
+PHASES = np.linspace(0, 1, 200, endpoint=False)
+
+
+@pytest.fixture(scope="module")
+def seed():
+    return read_gait(DATA_DIR / "seed" / "trot.gait")
+
+
+@pytest.mark.parametrize("gait", NATURAL_GAITS)
+def test_limb_curves_are_the_trot_seeds(gait, seed):
+    motion = load_gait_motion(gait)
+    assert motion.kind == "GAIT" and motion.symmetry == "SYM"
+    for name in ("scapula", "radius", "fore_pastern", "femur", "hind_pastern"):
+        assert np.array_equal(motion.curves[name].evaluate(PHASES),
+                              seed.curves[name].evaluate(PHASES))
+
+
+def _oscillations(values):
+    """Number of maxima of a periodic sampled curve."""
+    v = np.asarray(values)
+    return int(np.sum((v > np.roll(v, 1)) & (v >= np.roll(v, -1))))
+
+
+@pytest.mark.parametrize("gait,per_stride", [("walk", 2), ("trot", 2), ("canter", 1),
+                                             ("gallop", 1)])
+def test_neck_nods_as_appendix_a5_says(gait, per_stride):
+    # A.5: two similar oscillations per stride at walk and trot, one at canter and gallop
+    motion = load_gait_motion(gait)
+    for name in ("proximal_neck", "distal_neck", "head"):
+        assert _oscillations(motion.curves[name].evaluate(PHASES)) == per_stride
+
+
+def test_gallop_gestures_are_larger_than_the_canters():
+    # A.5: "the neck and head make larger forward and backward balancing gestures"
+    canter, gallop = load_gait_motion("canter"), load_gait_motion("gallop")
+    for name in ("proximal_neck", "distal_neck"):
+        assert np.ptp(gallop.curves[name].evaluate(PHASES)) > \
+            np.ptp(canter.curves[name].evaluate(PHASES))
+
+
+def test_trot_is_the_seed_itself(seed):
+    trot = load_gait_motion("trot")
+    for name, curve in seed.curves.items():
+        assert trot.curves[name].to_text() == curve.to_text()
+
+
+def test_committed_files_are_what_the_sources_build(tmp_path):
+    write_motion_data(tmp_path)
+    for gait in NATURAL_GAITS:
+        for suffix in (".gait", ".json"):
+            fresh = (tmp_path / f"{gait}{suffix}").read_text()
+            committed = (DATA_DIR / "gaits" / "motion" / f"{gait}{suffix}").read_text()
+            assert fresh == committed, f"run `muybridge adjusters motion` ({gait}{suffix})"
+
+
+def test_file_source_copies_a_physics_result(tmp_path, seed):
+    # the hook for physics-optimised data: a gait file named in sources.toml is used as is
+    best = tmp_path / "best.gait"
+    write_gait(best, GaitMotion("GAIT", "SIN", "SYM", dict(seed.curves)))
+    toml = tmp_path / "sources.toml"
+    toml.write_text("\n".join(
+        f'[{g}]\nsource = "derived"\nfrom = "data/seed/trot.gait"' for g in NATURAL_GAITS[:3])
+        + f'\n[gallop]\nsource = "file"\nfile = "{best}"\nnote = "test run"\n')
+    out = tmp_path / "motion"
+    assert main(["adjusters", "motion", "--sources", str(toml), "--out", str(out),
+                 "--json"]) == 0
+    gallop_file = (out / "gallop.gait").read_text()
+    assert "copied from" in gallop_file and "test run" in gallop_file
+    assert load_gait_motion("gallop", out).curves["head"].to_text() == \
+        seed.curves["head"].to_text()  # the copy keeps the trot neck (no A.5 substitution)
+
+
+def test_bad_sources_name_the_file(tmp_path):
+    toml = tmp_path / "sources.toml"
+    toml.write_text('[walk]\nsource = "guess"\n')
+    with pytest.raises(GaitFileError, match=r"sources.toml.*\[trot\]|sources.toml.*walk"):
+        load_sources(toml)
+    toml.write_text("\n".join(f'[{g}]\nsource = "derived"\nfrom = "x.gait"'
+                              for g in NATURAL_GAITS) + '\n[amble]\nsource = "file"\n')
+    with pytest.raises(GaitFileError, match="unknown gaits"):
+        load_sources(toml)
+
+
+def test_drive_keys():
+    assert drive_key("fore_pastern") == ("fore", "pastern")
+    assert drive_key("metatarsus") == ("hind", "metatarsus")
+    assert drive_key("femur_right") == ("HR", "femur")
+    assert drive_key("scapula_left") == ("FL", "scapula")
+    assert drive_key("head") == ("neck", "head")
+
+
+def test_drive_curves_add_the_adjuster_at_the_froude_number(seed):
+    from muybridge.motion.gaitfile import parse_gait_blocks
+
+    lines = ["2*Fr*sin(1*2*PI*t)"] + ["0"] * 11
+    adj = parse_gait_blocks("ADJUSTER\nSIN\nSYM\n" + "\n".join(lines)
+                            + "\nENDADJUSTER\nEND_OF_FILE\n")[0]
+    curves = drive_curves(seed, adj, froude=1.5)
+    want = seed.curves["scapula"].evaluate(0.25) + 2 * 1.5 * math.sin(math.pi / 2)
+    assert float(curves[("fore", "scapula")](np.array(0.25))) == pytest.approx(want)
+    assert float(curves[("hind", "femur")](np.array(0.25))) == pytest.approx(
+        float(seed.curves["femur"].evaluate(0.25)))
+    with pytest.raises(ValueError, match="Froude"):
+        drive_curves(seed, adj)
+
+
+def test_json_twins_agree_with_the_text():
+    for gait in NATURAL_GAITS:
+        data = json.loads((DATA_DIR / "gaits" / "motion" / f"{gait}.json").read_text())
+        assert data["blocks"][0]["kind"] == "GAIT"
+        text = load_gait_motion(gait)
+        js = load_gait(DATA_DIR / "gaits" / "motion" / f"{gait}.json")
+        for name in text.curves:
+            assert js.curves[name].to_text() == text.curves[name].to_text()
+
+
+def test_missing_adjuster_is_none(tmp_path):
+    assert load_adjuster("walk", tmp_path) is None
