@@ -2,6 +2,8 @@
 (thesis §10.2, §10.3).
 
   adjusters motion    write data/gaits/motion/<gait>.gait from data/gaits/motion/sources.toml
+  adjusters evolve    evolve a gait's adjuster with GE against the kinematic CMA score
+  adjusters score     CMA score, extent and duty factor with and without the adjusters
 """
 
 from __future__ import annotations
@@ -29,6 +31,46 @@ def register(sub: argparse._SubParsersAction) -> None:
     add_json_flag(m)
     m.set_defaults(handler=run_motion)
 
+    e = ad.add_parser(
+        "evolve", help="evolve a gait adjuster (GE, Listing 10.1) against the CMA score",
+        description="Grammatical Evolution of a gait adjuster (thesis 10.2.2): Listing 10.1 "
+                    "grammar, fitness = the kinematic CMA score (duty factor and limb extent "
+                    "over the gait's Froude range). Shows progress on stderr; writes "
+                    "checkpoint.json (every generation), run.json, best.gait/.json, "
+                    "summary.json, fitness.png (Fig. 10.3) and extent.png to --out.")
+    e.add_argument("--gait", required=True, choices=("walk", "trot", "canter", "gallop"))
+    e.add_argument("--generations", type=int, default=50, help="default 50 (Table 8.1)")
+    e.add_argument("--population", type=int, default=75, help="default 75 (Table 8.1)")
+    e.add_argument("--elite", type=int, default=7)
+    e.add_argument("--seed", type=int, default=0)
+    e.add_argument("--runs", type=int, default=1,
+                   help="independent runs (seeds SEED..SEED+RUNS-1), plots averaged "
+                        "(Fig. 10.3 averages 30)")
+    e.add_argument("--froude-points", type=int, default=5,
+                   help="Froude numbers across the gait's range for the CMA score")
+    e.add_argument("--growth-weight", type=float, default=1.0,
+                   help="weight of the extent-growth term added to the CMA score (0: CMA only)")
+    e.add_argument("--out", type=Path, metavar="DIR",
+                   help="run directory (default: runs/adjusters/GAIT)")
+    e.add_argument("--resume", action="store_true", help="continue the run checkpointed in DIR")
+    e.add_argument("--install", action="store_true",
+                   help="copy the result, its metadata and plots to data/gaits/adjusters/")
+    add_json_flag(e)
+    e.set_defaults(handler=run_evolve)
+
+    s = ad.add_parser(
+        "score", help="CMA score, limb extent and duty factor with and without the adjusters",
+        description="For each gait: the CMA score of its motion data with and without its "
+                    "committed adjuster, and limb extent / duty factor against Froude across "
+                    "the gait's range; --plot draws all four gaits in one figure.")
+    s.add_argument("--gait", action="append", choices=("walk", "trot", "canter", "gallop"),
+                   help="repeatable; default: all four")
+    s.add_argument("--adjuster-dir", type=Path, metavar="DIR",
+                   help="default: data/gaits/adjusters")
+    s.add_argument("--plot", type=Path, metavar="PNG", help="write the four-gait figure here")
+    add_json_flag(s)
+    s.set_defaults(handler=run_score)
+
 
 def run_motion(args: argparse.Namespace) -> CommandResult:
     from ..motion.gaitdata import MOTION_DIR
@@ -39,3 +81,83 @@ def run_motion(args: argparse.Namespace) -> CommandResult:
     lines = [f"{w['gait']:<7} {w['source']:<8} from {w['from']:<22} -> {w['file']}"
              for w in written]
     return CommandResult(data={"written": written}, text="\n".join(lines))
+
+
+def run_evolve(args: argparse.Namespace) -> CommandResult:
+    from .. import REPO_ROOT
+    from ..kgts.adjusters import EvolveSettings, evolve, install
+    from ..progress import ProgressBar
+
+    settings = EvolveSettings(gait=args.gait, generations=args.generations,
+                              population=args.population, elite=args.elite, seed=args.seed,
+                              runs=args.runs, froude_points=args.froude_points,
+                              growth_weight=args.growth_weight)
+    settings.validate()
+    out = args.out or REPO_ROOT / "runs" / "adjusters" / args.gait
+    bar = ProgressBar(settings.runs * (settings.generations + 1), f"adjusters {args.gait}")
+    done = {"n": 0}
+
+    def progress(generation: int, total: int, info: str) -> None:
+        done["n"] += 1
+        bar.update(done["n"], info)
+
+    summary = evolve(settings, out, resume=args.resume, progress=progress)
+    if args.install:
+        summary["installed"] = install(summary, out)
+    s = summary["cma_score"]
+    growth = summary["response"]["adjusted"]["growth"]
+    raw = summary["response"]["unadjusted"]["growth"]
+    lines = [
+        f"gait        {args.gait}",
+        f"CMA score   {s['adjusted']:.4g} with the adjuster, {s['unadjusted']:.4g} without "
+        f"(lower is better)",
+        f"extent      {_growth_text(growth)} with; {_growth_text(raw)} without",
+        f"best        seed {summary['best']['seed']}, generation {summary['best']['generations']}",
+        f"adjuster    {summary['files']['adjuster']}",
+        f"plots       {summary['files']['fitness_plot']}, {summary['files']['extent_plot']}",
+        f"resume      muybridge adjusters evolve --gait {args.gait} --out {out} --resume",
+    ]
+    if args.install:
+        lines.append(f"installed   {summary['installed']['adjuster']}")
+    return CommandResult(data=summary, text="\n".join(lines))
+
+
+def _growth_text(growth: dict) -> str:
+    m = growth["mean"]
+    verdict = "grows" if m["grows"] else "does not grow"
+    return (f"{verdict} {m['change_m'] * 100:+.1f} cm over the range "
+            f"({m['slope_m_per_fr'] * 100:+.1f} cm per unit Fr)")
+
+
+def run_score(args: argparse.Namespace) -> CommandResult:
+    from ..kgts.adjusters import gait_response, plot_all_gaits, plot_grid, predictions
+    from ..kgts.adjusters import score_adjuster as score
+    from ..motion.gaitdata import NATURAL_GAITS, load_adjuster, load_gait_motion
+
+    gaits = args.gait or list(NATURAL_GAITS)
+    rows = {}
+    lines = [f"{'gait':<7} {'CMA adjusted':>12} {'unadjusted':>10}  extent (mean of fore and "
+             "hind) over the gait's Froude range"]
+    for g in gaits:
+        motion = load_gait_motion(g)
+        adjuster = load_adjuster(g, args.adjuster_dir)
+        fr = plot_grid(g)
+        with_adj = gait_response(g, motion, adjuster, fr)
+        without = gait_response(g, motion, None, fr)
+        row = {
+            "adjuster": adjuster is not None,
+            "cma_adjusted": score(g, motion, adjuster)["score"] if adjuster else None,
+            "cma_unadjusted": score(g, motion, None)["score"],
+            "adjusted": with_adj.to_dict(), "unadjusted": without.to_dict(),
+            "predicted": predictions(g, fr),
+        }
+        rows[g] = row
+        adj_text = f"{row['cma_adjusted']:>12.4g}" if adjuster else f"{'(none)':>12}"
+        lines.append(f"{g:<7} {adj_text} {row['cma_unadjusted']:>10.4g}  "
+                     f"{_growth_text(row['adjusted']['growth'])}")
+    data: dict = {"gaits": rows}
+    if args.plot:
+        plot_all_gaits(rows, args.plot)
+        data["plot"] = str(args.plot)
+        lines.append(f"plot: {args.plot}")
+    return CommandResult(data=data, text="\n".join(lines))
