@@ -1,6 +1,6 @@
 """`muybridge export usd`: the horse as OpenUSD (UsdSkel) for DCC tools (thesis §10.3 output).
 
-Registered under `muybridge export` by `commands/export.py` (`register_usd(subparsers)`).
+Registered under `muybridge export` by `commands/export.py` (it finds `register_export`).
 """
 
 from __future__ import annotations
@@ -11,7 +11,7 @@ from pathlib import Path
 from . import CommandResult, add_json_flag
 
 
-def register_usd(export_sub: argparse._SubParsersAction) -> None:
+def register_export(export_sub: argparse._SubParsersAction) -> None:
     p = export_sub.add_parser(
         "usd", help="UsdSkel stage: skeleton, skinned capsule/box body, one cycle per gait",
         description="Write a UsdSkel stage (SkelRoot /Horse, Skeleton, SkelAnimations, rigidly "

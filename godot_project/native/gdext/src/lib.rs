@@ -1,0 +1,13 @@
+//! Thin Godot classes over `muybridge-core`: convert Godot types, call the core, convert back.
+//! Logic belongs in the core, where `cargo test` reaches it. One module per Godot class; a
+//! `#[derive(GodotClass)]` type registers itself, it only needs its `mod` line here.
+
+use godot::prelude::*;
+
+mod convert;
+mod runtime;
+
+struct MuybridgeExtension;
+
+#[gdextension]
+unsafe impl ExtensionLibrary for MuybridgeExtension {}
