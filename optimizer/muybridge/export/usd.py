@@ -82,6 +82,8 @@ class SkelClip:
     time_codes: np.ndarray  # (T,) increasing
     world: np.ndarray  # (T, n_bones, 4, 4) bone frame -> skeleton space (= world)
     info: dict[str, Any] = field(default_factory=dict)  # written as customData
+    #: extra time-sampled attributes `muybridge:<name>` (floats -> double, strings -> token)
+    channels: dict[str, Any] = field(default_factory=dict)
 
     @property
     def start(self) -> float:
@@ -172,16 +174,58 @@ def joint_angle_clip(skeleton: Skeleton, name: str, times: np.ndarray, q: np.nda
     return SkelClip(name, (times - times[0]) * fps, world, dict(info or {}))
 
 
-def plan_clip(skeleton: Skeleton, plan: str | Path, *, fps: float = DEFAULT_FPS) -> SkelClip:
-    """A KGTS plan run (Table 10.2 format: gait, Froude number, cycles) baked at `fps`, with
-    its transitions, the root travelling forward at the KGTS velocity."""
+def kgts_data(skeleton: Skeleton) -> Any:
+    """The reference KGTS's data for `skeleton` (data/gaits tables, motion and adjusters)."""
     try:
-        from ..kgts import run_plan  # type: ignore[attr-defined]  # noqa: F401
+        from ..kgts.build import build_kgts_data
+    except ImportError:
+        raise UsdExportError(
+            "this needs the reference KGTS (muybridge.kgts.build), which this build lacks",
+            hint="export the per-gait cycles without --plan") from None
+    return build_kgts_data(skeleton=skeleton)
+
+
+def plan_clip(skeleton: Skeleton, plan: str | Path, *, fps: float = DEFAULT_FPS,
+              data: Any | None = None, name: str = "plan") -> SkelClip:
+    """A KGTS plan run (Table 10.2 format: gait, Froude number, cycles) baked at `fps` from
+    time 0 to the plan's end, with its transitions; the trunk travels forward along x by the
+    KGTS's distance. Time-sampled channels `gait`, `froude`, `transition` say what the KGTS
+    was doing at each sample."""
+    try:
+        from ..kgts.plan import read_plan, run_plan
     except ImportError:
         raise UsdExportError(
             "baking a plan needs the reference KGTS (muybridge.kgts), which this build lacks",
             file=plan, hint="export the per-gait cycles without --plan") from None
-    raise UsdExportError("plan baking is not wired to this KGTS version yet", file=plan)
+    steps = read_plan(plan)
+    data = kgts_data(skeleton) if data is None else data
+    kgts, _, end_sigma = run_plan(data, steps)
+    end_t = float(kgts.time_of(end_sigma))
+    codes = cycle_time_codes(end_t, fps)
+    times = codes / fps
+    frames = kgts.sample(times)
+    q = frames.joint_offsets(skeleton)
+    root = np.tile(np.eye(4), (len(times), 1, 1))
+    root[:, :3, 3] = skeleton.rest_root_position
+    root[:, 0, 3] += np.asarray(frames.root_x, dtype=float)
+    transitions = [c for c in kgts.changes if c.kind == "transition"]
+    info = {
+        "plan": str(plan), "duration_s": end_t, "cycles": end_sigma / kgts.S,
+        "steps": "; ".join(f"{s.gait} Fr {s.froude:g} x {s.cycles}" for s in steps.steps),
+        "transitions": "; ".join(
+            f"{c.source[0]}->{c.target[0]} at {c.time:.3f} s ("
+            + " ".join(f"{limb} {n:g}" for limb, n in c.stages.items()) + " stages)"
+            for c in transitions),
+        "distance_m": float(frames.root_x[-1]), "in_place": False,
+        "thesis": "section 10.3, Table 10.2",
+    }
+    clip = joint_angle_clip(skeleton, name, times, q, root, fps=fps, info=info)
+    clip.channels = {
+        "gait": list(frames.gait),
+        "froude": np.asarray(frames.froude, dtype=float),
+        "transition": ["" if tr is None else f"{tr[0]}->{tr[1]}" for tr in frames.transition],
+    }
+    return clip
 
 
 # -------------------------------------------------------------------------- recordings
@@ -482,6 +526,13 @@ def write_usd(
         anim.GetPrim().SetCustomData(_custom({
             **c.info, "startTimeCode": c.start, "endTimeCode": c.end,
             "samples": len(c.time_codes)}))
+        for key, values in c.channels.items():
+            text = isinstance(values, list) and values and isinstance(values[0], str)
+            attr = anim.GetPrim().CreateAttribute(
+                f"muybridge:{key}", Sdf.ValueTypeNames.Token if text
+                else Sdf.ValueTypeNames.Double, custom=True)
+            for k, code in enumerate(c.time_codes):
+                attr.Set(values[k] if text else float(values[k]), Usd.TimeCode(float(code)))
 
     # the bound animation, switchable through the variant set
     vset = root.GetPrim().GetVariantSets().AddVariantSet(VARIANT_SET)

@@ -51,6 +51,7 @@ import numpy as np
 from .. import GRAMMAR_DIR, REPO_ROOT
 from ..errors import ConfigError, MuybridgeError
 from ..fileio import write_json_atomic, write_text_atomic
+from ..fitness import kinematic
 from ..motion.gaitdata import ADJUSTER_DIR, NATURAL_GAITS, load_gait_motion
 from ..motion.gaitfile import GaitMotion, write_gait, write_gait_json
 
@@ -85,6 +86,8 @@ class EvolveSettings:
     froude_points: int = 5  # CMA Froude numbers over the gait's range
     growth_weight: float = 1.0  # weight of the extent-growth term (module doc); 0: pure CMA
     growth_samples: int = 400  # phases per cycle for the growth term
+    plot_points: int = PLOT_POINTS  # Froude numbers of the extent/duty plots and verdict
+    plot_samples: int = PLOT_SAMPLES  # phases per cycle there
     grammar_values: dict[str, Any] = field(default_factory=dict)  # Listing 10.1 template values
 
     def validate(self) -> None:
@@ -119,25 +122,17 @@ def adjuster_grammar_text(values: Mapping[str, Any] | None = None) -> str:
 
 def parse_adjuster(phenotype: str) -> GaitMotion:
     """A Listing 10.1 phenotype (12 lines) as a SYM ADJUSTER block."""
-    from ..fitness.kinematic import adjuster_from_phenotype
-
-    return adjuster_from_phenotype(phenotype, "SYM")
+    return kinematic.adjuster_from_phenotype(phenotype, "SYM")
 
 
 # ------------------------------------------------------------------------------- scoring
-
-
-def _cma() -> Any:
-    from ..fitness import kinematic
-
-    return kinematic
 
 
 def worst_score(froude_points: int, growth_weight: float = 0.0,
                 settings: Any | None = None) -> float:
     """The fitness's maximum: 100 per capped component; per Froude number two duty and two
     extent components (weighted); growth: two slope and 2 (F - 1) monotone components."""
-    s = settings or _cma().DEFAULT_SETTINGS
+    s = settings or kinematic.DEFAULT_SETTINGS
     return (200.0 * (s.duty_weight + s.extent_weight) * froude_points
             + 200.0 * froude_points * growth_weight)
 
@@ -155,7 +150,7 @@ def extent_slopes(froude: np.ndarray, pairs: np.ndarray) -> np.ndarray:
 
 
 def target_slope(gait: str) -> float:
-    r = _cma().extent_ranges().ranges[gait]
+    r = kinematic.extent_ranges().ranges[gait]
     return (r.high - r.low) / (r.froude_upper - r.froude_lower)
 
 
@@ -164,7 +159,7 @@ def growth_term(froude: np.ndarray, pairs: np.ndarray, target: float
     """(growth (M,), slope part (M,), monotone part (M,)) for pair extents (M, F, 2); see the
     module doc."""
     fr = np.asarray(froude, dtype=float)
-    slope_n = _cma().normalised_error(extent_slopes(fr, pairs), target)
+    slope_n = kinematic.normalised_error(extent_slopes(fr, pairs), target)
     slope_part = np.sum(slope_n * slope_n, axis=-1)
     rise = target * np.diff(fr)  # predicted rise per step (F - 1,)
     fall = np.maximum(0.0, -np.diff(pairs, axis=1))  # (M, F - 1, 2)
@@ -181,7 +176,7 @@ class AdjusterFitness:
                  growth_weight: float = 1.0, growth_samples: int = 400) -> None:
         from dataclasses import replace
 
-        k = _cma()
+        k = kinematic
         self.gait, self.motion, self.growth_weight = gait, motion, float(growth_weight)
         self.settings = cma_settings(froude_points)
         self.growth_settings = replace(self.settings, samples=growth_samples)
@@ -191,7 +186,7 @@ class AdjusterFitness:
 
     def score(self, adjusters: Sequence[GaitMotion | None]) -> list[dict[str, Any]]:
         """Per adjuster: fitness, cma, growth, slopes and the CMA's per-Froude details."""
-        k = _cma()
+        k = kinematic
         if not adjusters:
             return []
         motions = [k.AdjustedMotion(self.motion, a) for a in adjusters]
@@ -222,7 +217,7 @@ class AdjusterFitness:
         from ..ge.fitness import FitnessResult
         from ..motion.expr import ExpressionError
 
-        k = _cma()
+        k = kinematic
         parsed, ok = [], []
         for i, text in enumerate(phenotypes):
             try:
@@ -245,12 +240,12 @@ class AdjusterFitness:
 def cma_settings(froude_points: int) -> Any:
     from dataclasses import replace
 
-    return replace(_cma().DEFAULT_SETTINGS, froude_points=froude_points)
+    return replace(kinematic.DEFAULT_SETTINGS, froude_points=froude_points)
 
 
 def plot_grid(gait: str, points: int = PLOT_POINTS) -> np.ndarray:
     """Froude numbers across the gait's Table 4.1 range (midpoints of equal parts)."""
-    return _cma().froude_grid(gait, points)
+    return kinematic.froude_grid(gait, points)
 
 
 @dataclass
@@ -294,25 +289,27 @@ def gait_response(gait: str, motion: GaitMotion, adjuster: GaitMotion | None,
     """Extent and duty factor as the CMA measures them, at `samples` phases per cycle."""
     from dataclasses import replace
 
-    k = _cma()
+    k = kinematic
     kin = k.measure(k.AdjustedMotion(motion, adjuster), np.asarray(froude, dtype=float),
                     settings=replace(k.DEFAULT_SETTINGS, samples=samples))
     ext, duty = kin.extent[0], kin.duty[0]  # (F, 4 limbs FL FR HL HR)
     return GaitResponse(
         froude=[float(x) for x in kin.froude],
-        extent_fore=ext[:, 0:2].mean(axis=1).tolist(), extent_hind=ext[:, 2:4].mean(axis=1).tolist(),
-        duty_fore=duty[:, 0:2].mean(axis=1).tolist(), duty_hind=duty[:, 2:4].mean(axis=1).tolist())
+        extent_fore=ext[:, 0:2].mean(axis=1).tolist(),
+        extent_hind=ext[:, 2:4].mean(axis=1).tolist(),
+        duty_fore=duty[:, 0:2].mean(axis=1).tolist(),
+        duty_hind=duty[:, 2:4].mean(axis=1).tolist())
 
 
 def score_adjuster(gait: str, motion: GaitMotion, adjuster: GaitMotion | None,
                    froude_points: int = 5) -> dict[str, Any]:
     """The CMA score (and its parts) of `motion` with `adjuster` (None: unadjusted)."""
-    s = _cma().cma_score(gait, motion, adjuster, settings=cma_settings(froude_points))
+    s = kinematic.cma_score(gait, motion, adjuster, settings=cma_settings(froude_points))
     return s.to_dict()
 
 
 def predictions(gait: str, froude: Sequence[float] | np.ndarray) -> dict[str, list[float]]:
-    k = _cma()
+    k = kinematic
     fr = np.asarray(froude, dtype=float)
     fore, hind = k.predicted_duty(gait, fr)
     ext = k.extent_ranges().ranges[gait].predict(fr)
@@ -412,9 +409,9 @@ def evolve(settings: EvolveSettings, out_dir: str | Path, *, resume: bool = Fals
 def summarise(settings: EvolveSettings, motion: GaitMotion, adjuster: GaitMotion,
               outcomes: Sequence[RunOutcome], best: RunOutcome) -> dict[str, Any]:
     gait = settings.gait
-    fr = plot_grid(gait)
-    with_adj = gait_response(gait, motion, adjuster, fr)
-    without = gait_response(gait, motion, None, fr)
+    fr = plot_grid(gait, settings.plot_points)
+    with_adj = gait_response(gait, motion, adjuster, fr, settings.plot_samples)
+    without = gait_response(gait, motion, None, fr, settings.plot_samples)
     fitness = AdjusterFitness(gait, motion, froude_points=settings.froude_points,
                               growth_weight=settings.growth_weight,
                               growth_samples=settings.growth_samples)
@@ -453,11 +450,11 @@ def adjuster_comments(settings: EvolveSettings, summary: Mapping[str, Any]) -> l
 
 
 def install(summary: Mapping[str, Any], run_dir: str | Path,
-            target: str | Path = ADJUSTER_DIR) -> dict[str, str]:
+            target: str | Path | None = None) -> dict[str, str]:
     """Copy a run's best adjuster, its metadata and plots to data/gaits/adjusters/."""
     import json
 
-    run_dir, target = Path(run_dir), Path(target)
+    run_dir, target = Path(run_dir), Path(target or ADJUSTER_DIR)
     gait = summary["gait"]
     files = {
         "adjuster": target / f"{gait}.gait", "json": target / f"{gait}.json",
@@ -484,10 +481,8 @@ def _portable(summary: Mapping[str, Any]) -> dict[str, Any]:
     runs = []
     for r in summary.get("runs", []):
         d = Path(r["directory"])
-        try:
+        if d.resolve().is_relative_to(REPO_ROOT):
             d = d.resolve().relative_to(REPO_ROOT)
-        except ValueError:
-            pass
         runs.append({**r, "directory": str(d)})
     out["runs"] = runs
     out.pop("files", None)
@@ -515,7 +510,7 @@ def plot_fitness(outcomes: Sequence[RunOutcome], path: str | Path, gait: str) ->
         ax.plot(gens, data.mean(axis=0), lw=2, color="C0" if label == "best" else "C1",
                 label=f"{label} fitness" + (f" (mean of {len(outcomes)} runs)"
                                             if len(outcomes) > 1 else ""))
-        ax.set_ylabel("CMA score (lower is better)")
+        ax.set_ylabel("fitness: CMA + growth (lower is better)")
         ax.grid(True, alpha=0.3)
         ax.legend()
     top.set_title(f"{gait} gait adjuster evolution (cf. thesis Fig. 10.3; note the scales)")

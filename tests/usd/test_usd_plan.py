@@ -1,0 +1,94 @@
+"""A baked KGTS plan in USD: reopened, every sampled frame's joint rotations equal the KGTS
+evaluation within 1e-4 rad, the trunk travels the KGTS's distance, the gait channel follows
+the plan (Table 10.2)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+pytest.importorskip("muybridge.kgts.runtime")
+pytest.importorskip("pxr")
+
+from pxr import Usd, UsdSkel  # noqa: E402
+
+from muybridge.export.usd import check_usd, gait_cycle_clip, kgts_data, plan_clip, write_usd  # noqa: E402
+from muybridge.model import DEFAULT_MODEL, load_skeleton  # noqa: E402
+from muybridge.motion.gaitdata import load_gait_motion  # noqa: E402
+
+PLAN = """# two gaits, a transition between them
+[[step]]
+gait = "walk"
+froude = 1.0
+cycles = 2
+
+[[step]]
+gait = "trot"
+froude = 2.0
+cycles = 2
+"""
+
+
+@pytest.fixture(scope="module")
+def baked(tmp_path_factory):
+    from muybridge.kgts.plan import read_plan, run_plan
+
+    sk = load_skeleton(DEFAULT_MODEL)
+    tmp = tmp_path_factory.mktemp("plan")
+    plan = tmp / "short.toml"
+    plan.write_text(PLAN)
+    data = kgts_data(sk)
+    clip = plan_clip(sk, plan, data=data)
+    cycle = gait_cycle_clip(sk, "walk", load_gait_motion("walk"))
+    out = tmp / "plan.usda"
+    write_usd(out, sk, [cycle, clip], default_clip="plan")
+    kgts, _, end = run_plan(data, read_plan(plan))
+    return sk, out, kgts, kgts.time_of(end)
+
+
+def test_plan_stage_checks_and_time_range(baked):
+    sk, out, kgts, end_t = baked
+    assert check_usd(out).ok, check_usd(out).errors
+    stage = Usd.Stage.Open(str(out))
+    assert stage.GetEndTimeCode() == pytest.approx(end_t * 24)
+
+
+def test_plan_frames_equal_the_kgts(baked):
+    sk, out, kgts, end_t = baked
+    stage = Usd.Stage.Open(str(out))
+    cache = UsdSkel.Cache()
+    cache.Populate(UsdSkel.Root(stage.GetPrimAtPath("/Horse")), Usd.TraverseInstanceProxies())
+    q = cache.GetSkelQuery(UsdSkel.Skeleton(stage.GetPrimAtPath("/Horse/Skeleton")))
+    assert q.GetAnimQuery().GetPrim().GetName() == "plan"
+    codes = q.GetAnimQuery().GetJointTransformTimeSamples()
+    frames = kgts.sample(np.asarray(codes) / 24.0)
+    offsets = frames.joint_offsets(sk)
+    names = [j.split("/")[-1] for j in q.GetJointOrder()]
+    rest = {b.name: b.rest_angle for b in sk.bones}
+    parent = {b.name: b.parent for b in sk.bones}
+    dof = {j.child: sk.dof_index(j.name) for j in sk.joints if j.dofs[0].kind == "flex"}
+    for k in range(0, len(codes), 3):
+        local = q.ComputeJointLocalTransforms(Usd.TimeCode(codes[k]))
+        # the root travels forward by the KGTS distance
+        assert local[0].ExtractTranslation()[0] == pytest.approx(frames.root_x[k], abs=1e-5)
+        for name, m in zip(names[1:], local[1:], strict=True):
+            r = np.array([[m[i][j] for j in range(3)] for i in range(3)]).T
+            angle = math.atan2(r[2, 0], r[0, 0])
+            want = rest[name] - rest[parent[name]] + offsets[k, dof[name]]
+            assert math.remainder(angle - want, 2 * math.pi) == pytest.approx(0, abs=1e-4), \
+                (codes[k], name)
+
+
+def test_plan_channels_follow_the_plan(baked):
+    sk, out, kgts, end_t = baked
+    stage = Usd.Stage.Open(str(out))
+    anim = stage.GetPrimAtPath("/Horse/Animations/plan")
+    gait = anim.GetAttribute("muybridge:gait")
+    assert gait.Get(Usd.TimeCode(0)) == "walk"
+    assert gait.Get(Usd.TimeCode(stage.GetEndTimeCode())) == "trot"
+    transition = anim.GetAttribute("muybridge:transition")
+    seen = {transition.Get(Usd.TimeCode(t)) for t in transition.GetTimeSamples()}
+    assert "walk->trot" in seen
+    assert "walk" in anim.GetCustomDataByKey("steps")
