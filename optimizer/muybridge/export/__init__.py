@@ -1,1 +1,1 @@
-"""Exports: the JSON gait library for the game and OpenUSD (UsdSkel) for DCC tools."""
+"""Exports: the versioned JSON gait library (Godot, the Rust runtime) and OpenUSD."""
