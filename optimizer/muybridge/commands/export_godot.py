@@ -27,10 +27,10 @@ def register_export(kinds: argparse._SubParsersAction) -> None:
                                        "KGTS runtime read")
     p.add_argument("--out", type=Path, required=True, help="JSON file to write")
     p.add_argument("--motion", action="append", metavar="GAIT=PATH",
-                   help="a gait's motion file (default: data/gaits/GAIT.gait, else the trot "
-                        "seed); repeatable")
+                   help="a gait's motion file (default: data/gaits/motion/GAIT.gait, else "
+                        "the trot seed); repeatable")
     p.add_argument("--adjuster", action="append", metavar="GAIT=PATH",
-                   help="a gait's adjuster file (default: data/gaits/GAIT.adjuster.gait, "
+                   help="a gait's adjuster file (default: data/gaits/adjusters/GAIT.gait, "
                         "else none); repeatable")
     p.add_argument("--model", type=Path, default=None, help="horse model file (default: the "
                                                             "Dutch Warmblood of App. B.1.3)")

@@ -21,7 +21,8 @@ def register_export(export_sub: argparse._SubParsersAction) -> None:
                     "stage is checked after writing. Layout: usd/README.md.")
     p.add_argument("--out", type=Path, required=True, help="file to write (.usda, .usdc, .usd)")
     p.add_argument("--plan", type=Path, metavar="PLAN",
-                   help="bake this KGTS plan file (Table 10.2 format) as the 'plan' animation")
+                   help="bake this KGTS plan file (Table 10.2 format, e.g. "
+                        "data/plans/table_10_2.toml) as the 'plan' animation")
     p.add_argument("--record", type=Path, metavar="SIM.npz",
                    help="physics recording (muybridge simulate --record) as rigid Xforms")
     p.add_argument("--gaits", default="walk,trot,canter,gallop",
@@ -44,9 +45,11 @@ def register_export(export_sub: argparse._SubParsersAction) -> None:
 def run_usd(args: argparse.Namespace) -> CommandResult:
     from ..errors import ConfigError
     from ..export.usd import (
+        CYCLE_FROUDE,
         UsdExportError,
         check_usd,
         gait_cycle_clip,
+        kgts_data,
         plan_clip,
         read_recording,
         write_usd,
@@ -61,13 +64,21 @@ def run_usd(args: argparse.Namespace) -> CommandResult:
     if bad:
         raise ConfigError(f"unknown gaits {bad}", hint=f"use {','.join(NATURAL_GAITS)}")
     skeleton = load_skeleton(args.model or DEFAULT_MODEL)
+    # the reference KGTS's timing (stride frequency compensated for limb extent, §10.3), so
+    # the one-cycle clips run at the speed the plan and the game use
+    data = kgts_data(skeleton) if not (args.motion_dir or args.adjuster_dir
+                                       or args.no_adjusters) else None
     clips = []
     for g in gaits:
         adjuster = None if args.no_adjusters else load_adjuster(g, args.adjuster_dir)
+        f = None if data is None else data.stride_frequency(g, CYCLE_FROUDE[g])
         clips.append(gait_cycle_clip(skeleton, g, load_gait_motion(g, args.motion_dir),
-                                     adjuster=adjuster, fps=args.fps))
+                                     adjuster=adjuster, fps=args.fps, stride_frequency=f))
     if args.plan is not None:
-        clips.append(plan_clip(skeleton, args.plan, fps=args.fps))
+        if data is None:
+            raise ConfigError("--plan runs the KGTS on the repository's gait data",
+                              hint="drop --motion-dir/--adjuster-dir/--no-adjusters")
+        clips.append(plan_clip(skeleton, args.plan, fps=args.fps, data=data))
     if not clips:
         raise ConfigError("nothing to export", hint="give --gaits or --plan")
     recording = read_recording(args.record, skeleton) if args.record else None
@@ -86,6 +97,11 @@ def run_usd(args: argparse.Namespace) -> CommandResult:
              f"(time codes 0-{summary['end_time_code']:.2f})",
              f"{'clip':<8} {'gait':<7} {'Fr':>5} {'f (Hz)':>7} {'samples':>8} {'end':>7}  adjusted"]
     for c in summary["clips"]:
+        if "gait" not in c:  # a baked plan
+            lines.append(f"{c['name']:<8} {c.get('steps', '')}: {c.get('duration_s', 0):.2f} s, "
+                         f"{c.get('distance_m', 0):.1f} m, {c['samples']} samples, end "
+                         f"{c['end']:.2f}")
+            continue
         lines.append(f"{c['name']:<8} {c.get('gait', '-'):<7} {c.get('froude', 0):>5.2f} "
                      f"{c.get('stride_frequency_hz', 0):>7.3f} {c['samples']:>8} "
                      f"{c['end']:>7.2f}  {'yes' if c.get('adjusted') else 'no'}")

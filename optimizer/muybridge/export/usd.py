@@ -131,7 +131,7 @@ def gait_cycle_clip(
 
     Limb L's phase at cycle phase p is p - offset_L (Table B.3); the neck follows the cycle.
     The stride frequency defaults to dynamic similarity (eq 4.2-4.4 with the model's hip
-    height); the KGTS passes its extent-compensated one."""
+    height); `muybridge export usd` passes the reference KGTS's extent-compensated one."""
     froude = CYCLE_FROUDE.get(gait, 0.0) if froude is None else float(froude)
     hip = skeleton.hip_height
     pred = biomech.predict(froude, hip)
@@ -153,6 +153,7 @@ def gait_cycle_clip(
         "period_s": 1.0 / f, "velocity_m_s": pred.velocity,
         "stride_length_m": pred.velocity / f, "adjusted": adjuster is not None,
         "in_place": True, "phase_offsets": [float(x) for x in gait_offsets(gait)],
+        "stride_frequency_source": "eq 4.4" if stride_frequency is None else "KGTS",
         "thesis": "Table 4.1, 4.2, B.3; section 10.3",
     }
     return SkelClip(name or gait, codes, world, info)

@@ -1,10 +1,12 @@
 """Build `KgtsData` from the repository: gait tables, per-gait motion and adjusters, kinematics.
 
 Per-gait inputs (first found wins), for gait G in walk, trot, canter, gallop:
-- motion: `data/gaits/G.gait` (its first GAIT block), else the trot seed `data/seed/trot.gait`
+- motion: `data/gaits/motion/G.gait` (the per-gait motion data, `muybridge.motion.gaitdata`;
+  its first GAIT block), else `data/gaits/G.gait`, else the trot seed `data/seed/trot.gait`
   (as the thesis's Fig. 10.6 run did: "identical gait data is supplied for the four gaits");
-- adjuster: `data/gaits/G.adjuster.gait` (an ADJUSTER block), else an ADJUSTER block inside
-  the motion file, else none (zero adjustment).
+- adjuster: `data/gaits/adjusters/G.gait` (the evolved adjuster), else
+  `data/gaits/G.adjuster.gait` (an ADJUSTER block), else an ADJUSTER block inside the motion
+  file, else none (zero adjustment).
 Explicit paths override both (`motion_files`, `adjuster_files`).
 
 Kinematics tables (the runtime's timing, so it needs no forward kinematics): for each gait the
@@ -68,10 +70,10 @@ def _sha256(path: Path) -> str:
 
 def gait_sources(gait: str, gaits_dir: Path = GAITS_DIR) -> tuple[Path, Path | None]:
     """(motion file, adjuster file or None) for `gait` by the module's lookup rule."""
-    motion = gaits_dir / f"{gait}.gait"
-    adjuster = gaits_dir / f"{gait}.adjuster.gait"
-    return (motion if motion.is_file() else SEED_MOTION,
-            adjuster if adjuster.is_file() else None)
+    motions = [gaits_dir / "motion" / f"{gait}.gait", gaits_dir / f"{gait}.gait"]
+    adjusters = [gaits_dir / "adjusters" / f"{gait}.gait", gaits_dir / f"{gait}.adjuster.gait"]
+    motion = next((m for m in motions if m.is_file()), SEED_MOTION)
+    return motion, next((a for a in adjusters if a.is_file()), None)
 
 
 def _blocks(path: Path) -> list[GaitMotion]:
