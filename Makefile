@@ -33,7 +33,9 @@ demo: setup setup-godot native
 	$(VENV)/bin/muybridge seed --gait trot --out out/demo/trot.gait --plot out/demo/plots
 	$(VENV)/bin/muybridge plot predictions --out out/demo/plots/predictions.png
 	$(VENV)/bin/muybridge kgts run data/plans/table_10_2.toml --plot out/demo/kgts --trace out/demo/kgts/trace.jsonl
-	@echo "demo results: out/demo (seed gait, fit report, plots, KGTS footfalls and trace)"
+	$(VENV)/bin/muybridge adjusters score --plot out/demo/plots/adjusters.png
+	$(VENV)/bin/muybridge export usd --out out/demo/horse_kgts.usda --plan data/plans/table_10_2.toml
+	@echo "demo results: out/demo (seed gait, fit report, plots, KGTS footfalls and trace, adjusters, USD)"
 	@echo "Godot project: tools/godot4 --editor --path godot_project  (or run it: tools/godot4 --path godot_project)"
 
 test: setup lint test-python test-rust test-godot

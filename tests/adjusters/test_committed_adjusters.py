@@ -36,6 +36,8 @@ def test_adjuster_file_is_an_adjuster_block_in_t_and_fr(gait):
     for e in exprs:
         for fr in (lo, hi):
             assert np.isfinite(e.evaluate(t=t, Fr=fr)).all()
+    # the neck and head are not adjusted (nothing in the fitness measures them)
+    assert text[-5:-2] == ["0", "0", "0"]
     twin = load_gait(ADJ / f"{gait}.json")
     for e, curve in zip(exprs, twin.curves.values(), strict=True):
         assert curve.expr == e

@@ -133,6 +133,11 @@ def test_small_run_writes_everything_and_resumes_exactly(tmp_path):
     assert (tmp_path / "full" / "fitness.png").read_bytes()[:4] == b"\x89PNG"
     best = read_gait(tmp_path / "full" / "best.gait")
     assert best.kind == "ADJUSTER" and best.symmetry == "SYM"
+    # neck and head frozen by default: their rules are <zero> in the written grammar
+    grammar = (tmp_path / "full" / "grammar.bnf").read_text()
+    assert "<fcurve11> ::= <zero>" in grammar and "<fcurve8> ::= <funcs>" in grammar
+    assert [best.curves[n].to_text() for n in ("proximal_neck", "distal_neck", "head")] == \
+        ["0", "0", "0"]
     run = json.loads((tmp_path / "full" / "run.json").read_text())
     assert run["seed"] == 5 and run["config"]["population_size"] == 10
     # stop after 1 generation, resume to 3: the same run
@@ -149,6 +154,16 @@ def test_several_runs_pick_the_best(tmp_path):
     assert [r["seed"] for r in out["runs"]] == [5, 6]
     assert (tmp_path / "run-5" / "checkpoint.json").exists()
     assert out["best"]["score"] == min(r["best_score"] for r in out["runs"])
+
+
+def test_freezing_everything_or_unknown_curves_is_refused():
+    from muybridge.errors import ConfigError
+    from muybridge.motion.bones import SYM_CURVES
+
+    with pytest.raises(ConfigError, match="nothing to evolve"):
+        _settings(frozen=SYM_CURVES).validate()
+    with pytest.raises(ConfigError, match="unknown curves"):
+        _settings(frozen=("tail",)).validate()
 
 
 def test_resume_without_a_checkpoint_names_it(tmp_path):

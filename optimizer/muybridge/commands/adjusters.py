@@ -50,6 +50,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="Froude numbers across the gait's range for the CMA score")
     e.add_argument("--growth-weight", type=float, default=1.0,
                    help="weight of the extent-growth term added to the CMA score (0: CMA only)")
+    e.add_argument("--adjust-neck", action="store_true",
+                   help="evolve the neck and head curves too (default: held at 0; the CMA "
+                        "score does not measure them)")
     e.add_argument("--out", type=Path, metavar="DIR",
                    help="run directory (default: runs/adjusters/GAIT)")
     e.add_argument("--resume", action="store_true", help="continue the run checkpointed in DIR")
@@ -86,12 +89,14 @@ def run_motion(args: argparse.Namespace) -> CommandResult:
 def run_evolve(args: argparse.Namespace) -> CommandResult:
     from .. import REPO_ROOT
     from ..kgts.adjusters import EvolveSettings, evolve, install
+    from ..motion.bones import NECK_CURVES
     from ..progress import ProgressBar
 
     settings = EvolveSettings(gait=args.gait, generations=args.generations,
                               population=args.population, elite=args.elite, seed=args.seed,
                               runs=args.runs, froude_points=args.froude_points,
-                              growth_weight=args.growth_weight)
+                              growth_weight=args.growth_weight,
+                              frozen=() if args.adjust_neck else NECK_CURVES)
     settings.validate()
     out = args.out or REPO_ROOT / "runs" / "adjusters" / args.gait
     bar = ProgressBar(settings.runs * (settings.generations + 1), f"adjusters {args.gait}")

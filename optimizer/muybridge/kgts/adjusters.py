@@ -5,7 +5,9 @@ A gait adjuster is an ADJUSTER block (`muybridge.motion.gaitfile`): one expressi
 t and the Froude number Fr per bone curve, added to the gait's motion data at the current
 Froude number (Fig. 10.1). The grammar is Listing 10.1 (`grammars/gait_adjuster.bnf`, written by
 the Grammar Writer): per curve a sum of sinusoids of harmonics 1-8 whose amplitudes may be
-functions of Fr. A phenotype is the 12 expressions of a SYM block, one per line.
+functions of Fr. A phenotype is the 12 expressions of a SYM block, one per line; the neck and
+head curves are held at 0 by default (`EvolveSettings.frozen`): nothing in the fitness measures
+them, so GE would let them drift at random.
 
 Fitness = the CMA score (`muybridge.fitness.kinematic`: duty factor against Table 4.2 and limb
 extent against the gait's extent range, at Froude numbers across the gait's Table 4.1 range)
@@ -52,6 +54,7 @@ from .. import GRAMMAR_DIR, REPO_ROOT
 from ..errors import ConfigError, MuybridgeError
 from ..fileio import write_json_atomic, write_text_atomic
 from ..fitness import kinematic
+from ..motion.bones import NECK_CURVES, SYM_CURVES
 from ..motion.gaitdata import ADJUSTER_DIR, NATURAL_GAITS, load_gait_motion
 from ..motion.gaitfile import GaitMotion, write_gait, write_gait_json
 
@@ -87,6 +90,9 @@ class EvolveSettings:
     growth_weight: float = 1.0  # weight of the extent-growth term (module doc); 0: pure CMA
     growth_samples: int = 400  # phases per cycle for the growth term
     plot_points: int = PLOT_POINTS  # Froude numbers of the extent/duty plots and verdict
+    #: curves held at zero: the neck and head, which no part of the fitness measures (left
+    #: free, GE lets them drift: measured ±22 degrees of head nod added at the trot)
+    frozen: tuple[str, ...] = NECK_CURVES
     plot_samples: int = PLOT_SAMPLES  # phases per cycle there
     grammar_values: dict[str, Any] = field(default_factory=dict)  # Listing 10.1 template values
 
@@ -103,21 +109,30 @@ class EvolveSettings:
             raise ConfigError("growth_weight must be >= 0")
         if self.growth_samples < 10:
             raise ConfigError("growth_samples must be at least 10")
+        unknown = [n for n in self.frozen if n not in SYM_CURVES]
+        if unknown:
+            raise ConfigError(f"cannot freeze unknown curves {unknown}",
+                              hint=f"curves: {', '.join(SYM_CURVES)}")
+        if set(self.frozen) >= set(SYM_CURVES):
+            raise ConfigError("every curve is frozen: nothing to evolve")
 
     def to_dict(self) -> dict[str, Any]:
         d = asdict(self)
         d["grammar_values"] = {k: str(v) for k, v in self.grammar_values.items()}
+        d["frozen"] = list(self.frozen)
         return d
 
 
 # ------------------------------------------------------------------------------ grammar
 
 
-def adjuster_grammar_text(values: Mapping[str, Any] | None = None) -> str:
-    """Listing 10.1 as a plain grammar (12 curves unless `values` say otherwise)."""
+def adjuster_grammar_text(values: Mapping[str, Any] | None = None,
+                          frozen: Sequence[str] = ()) -> str:
+    """Listing 10.1 as a plain grammar for the 12 SYM curves; `frozen` curves are <zero>."""
     from ..ge.writer import write_grammar_file
 
-    return write_grammar_file(GRAMMAR_TEMPLATE, values=dict(values or {}))
+    free = [name not in frozen for name in SYM_CURVES]
+    return write_grammar_file(GRAMMAR_TEMPLATE, values=dict(values or {}), free=free)
 
 
 def parse_adjuster(phenotype: str) -> GaitMotion:
@@ -382,7 +397,7 @@ def evolve(settings: EvolveSettings, out_dir: str | Path, *, resume: bool = Fals
     settings.validate()
     out = Path(out_dir)
     motion = motion or load_gait_motion(settings.gait)
-    grammar_text = adjuster_grammar_text(settings.grammar_values)
+    grammar_text = adjuster_grammar_text(settings.grammar_values, settings.frozen)
     grammar = parse_grammar(grammar_text, source=str(out / "grammar.bnf"))
     write_text_atomic(out / "grammar.bnf", grammar_text)
     outcomes = []
