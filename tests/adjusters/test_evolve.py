@@ -90,9 +90,25 @@ def test_target_slope_is_the_extent_range():
 
 
 def test_worst_score_is_every_component_capped():
-    # 5 Froude numbers x 4 components x 100, + growth: 2 slope + 2 x 4 monotone, x 100
-    assert worst_score(5, 1.0) == pytest.approx(5 * 400 + 1000)
+    # 5 Froude numbers x 4 components x 100, + growth on 11: 2 slope + 2 x 10 monotone, x 100
+    assert worst_score(5, 1.0, 11) == pytest.approx(5 * 400 + 2200)
     assert worst_score(5, 0.0) == pytest.approx(2000)
+
+
+def test_continuous_extent_by_hand():
+    from muybridge.kgts.adjusters import continuous_extent
+
+    thr = 0.02
+    # 4 samples: grounded at 0 and 1 (x 0.3, 0.1). From 1 to 2 (height 0 -> 0.06) the sole
+    # crosses 0.02 a third of the way: x = 0.1 + (-0.3 - 0.1) / 3; from 3 back to 0
+    # (0.04 -> 0) half way: x = 0.5 + (0.3 - 0.5) / 2 = 0.4
+    h = np.array([0.0, 0.0, 0.06, 0.04])
+    x = np.array([0.3, 0.1, -0.3, 0.5])
+    want = 0.4 - (0.1 - 0.4 / 3)
+    assert continuous_extent(h, x, thr) == pytest.approx(want)
+    # never grounded: 0; batched shapes
+    out = continuous_extent(np.stack([h, h + 1]), np.stack([x, x]), thr)
+    assert out.shape == (2,) and out[1] == 0 and out[0] == pytest.approx(want)
 
 
 def test_fitness_of_the_zero_adjuster_is_the_unadjusted_cma_plus_a_flat_penalty():
@@ -119,7 +135,7 @@ def test_unparsable_and_non_finite_phenotypes_score_inf():
 
 def _settings(**kw):
     base = dict(gait="canter", generations=3, population=10, elite=1, seed=5,
-                max_init_depth=6, froude_points=3, growth_samples=50, plot_points=4,
+                max_init_depth=6, froude_points=3, growth_points=4, plot_points=4,
                 plot_samples=100)
     base.update(kw)
     return EvolveSettings(**base)

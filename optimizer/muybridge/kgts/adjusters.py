@@ -18,13 +18,18 @@ range and leaves extent flat in Fr: the extent errors at the range's ends are a 
 +13.5 cm); with a slope term alone extent grew overall but dipped at the low end of the canter
 (hind -1.7 cm). The growth term, per limb pair (fore, hind; mean of left and right), with
 n(m, p) = clip(10 (m - p) / p, -10, 10) as the CMA's eq 8.2 with the Fig. 8.2 cap:
-    slope:      n(s, s_target)^2, s the least-squares slope of extent over the CMA's Froude
-                numbers, s_target the extent range's slope (a flat extent costs 100);
+    slope:      n(s, s_target)^2, s the least-squares slope of extent over `growth_points`
+                (11) Froude numbers across the gait's range, s_target the extent range's slope
+                (a flat extent costs 100);
     monotone:   for each step between neighbouring Froude numbers where extent falls,
                 min(10, 10 * fall / predicted rise)^2 (a fall as large as the rise costs 100).
-It is measured at `growth_samples` (400) phases per cycle, not the CMA's 100: at 100 a grounded
-hoof moves ~2 cm between samples and measured extent jumps by that much as samples enter or
-leave the stance, which would make the monotone part noise. Lower is better; 0 is perfect.
+Its extent is `continuous_extent`: the CMA's (hoof x over the grounded samples, the same
+ground test) plus the points where the sole crosses the contact threshold, interpolated
+between samples. The CMA's own extent is a max over 100 samples: a grounded hoof moves ~2 cm
+between them, so it jumps by that much as samples enter or leave the stance, and a monotone
+test on it is noise. Measured on the CMA's 5 Froude numbers only, evolution learnt to grow
+there and fall in between (trot: +1.1 cm overall with an 18 cm fall between grid points), hence
+the finer grid. Lower is better; 0 is perfect.
 Phenotypes that do not parse or evaluate to inf/NaN get the engine's `worst_score`, set to the
 fitness's own maximum (100 per capped component), so population averages stay on the score's
 scale (Fig. 10.3 plots best and average).
@@ -88,7 +93,7 @@ class EvolveSettings:
     max_init_depth: int = 10
     froude_points: int = 5  # CMA Froude numbers over the gait's range
     growth_weight: float = 1.0  # weight of the extent-growth term (module doc); 0: pure CMA
-    growth_samples: int = 400  # phases per cycle for the growth term
+    growth_points: int = 11  # Froude numbers of the growth term over the gait's range
     plot_points: int = PLOT_POINTS  # Froude numbers of the extent/duty plots and verdict
     #: curves held at zero: the neck and head, which no part of the fitness measures (left
     #: free, GE lets them drift: measured ±22 degrees of head nod added at the trot)
@@ -107,8 +112,8 @@ class EvolveSettings:
             raise ConfigError("froude_points must be at least 2 (growth needs two Froude numbers)")
         if not self.growth_weight >= 0:
             raise ConfigError("growth_weight must be >= 0")
-        if self.growth_samples < 10:
-            raise ConfigError("growth_samples must be at least 10")
+        if self.growth_points < 2:
+            raise ConfigError("growth_points must be at least 2")
         unknown = [n for n in self.frozen if n not in SYM_CURVES]
         if unknown:
             raise ConfigError(f"cannot freeze unknown curves {unknown}",
@@ -143,13 +148,33 @@ def parse_adjuster(phenotype: str) -> GaitMotion:
 # ------------------------------------------------------------------------------- scoring
 
 
-def worst_score(froude_points: int, growth_weight: float = 0.0,
+def worst_score(froude_points: int, growth_weight: float = 0.0, growth_points: int = 11,
                 settings: Any | None = None) -> float:
-    """The fitness's maximum: 100 per capped component; per Froude number two duty and two
-    extent components (weighted); growth: two slope and 2 (F - 1) monotone components."""
+    """The fitness's maximum: 100 per capped component; per CMA Froude number two duty and two
+    extent components (weighted); growth: two slope and 2 (G - 1) monotone components."""
     s = settings or kinematic.DEFAULT_SETTINGS
     return (200.0 * (s.duty_weight + s.extent_weight) * froude_points
-            + 200.0 * froude_points * growth_weight)
+            + 200.0 * growth_points * growth_weight)
+
+
+def continuous_extent(height: np.ndarray, x: np.ndarray, threshold: float) -> np.ndarray:
+    """Limb extent without the sampling steps: hoof heights and x (..., S) over one cycle ->
+    (...,). Over the grounded samples (height <= threshold, the CMA's test) and the points
+    where the sole crosses the threshold between two samples (linear interpolation, the cycle
+    wrapping around); 0 when the hoof never touches."""
+    g = height <= threshold
+    h1, x1, g1 = (np.roll(a, -1, axis=-1) for a in (height, x, g))
+    cross = g != g1
+    with np.errstate(divide="ignore", invalid="ignore"):
+        a = np.clip((threshold - height) / (h1 - height), 0.0, 1.0)
+    xc = np.where(cross, x + np.nan_to_num(a) * (x1 - x), np.nan)
+    xg = np.where(g, x, np.nan)
+    both = np.concatenate([xg, xc], axis=-1)
+    ok = np.isfinite(both)
+    touched = ok.any(axis=-1)
+    hi = np.where(ok, both, -np.inf).max(axis=-1)
+    lo = np.where(ok, both, np.inf).min(axis=-1)
+    return np.where(touched, hi - lo, 0.0)
 
 
 def limb_pairs(extent: np.ndarray) -> np.ndarray:
@@ -188,14 +213,12 @@ class AdjusterFitness:
     phenotypes measured in one vectorised pass (`muybridge.fitness.kinematic.measure`)."""
 
     def __init__(self, gait: str, motion: GaitMotion, *, froude_points: int = 5,
-                 growth_weight: float = 1.0, growth_samples: int = 400) -> None:
-        from dataclasses import replace
-
+                 growth_weight: float = 1.0, growth_points: int = 11) -> None:
         k = kinematic
         self.gait, self.motion, self.growth_weight = gait, motion, float(growth_weight)
         self.settings = cma_settings(froude_points)
-        self.growth_settings = replace(self.settings, samples=growth_samples)
         self.froude = k.froude_grid(gait, froude_points)
+        self.growth_froude = k.froude_grid(gait, growth_points)
         self.extents = k.extent_ranges()
         self.target = target_slope(gait)
 
@@ -207,13 +230,11 @@ class AdjusterFitness:
         motions = [k.AdjustedMotion(self.motion, a) for a in adjusters]
         kin = k.measure(motions, self.froude, settings=self.settings)
         cma = k.score_kinematics(kin, self.gait, settings=self.settings, extents=self.extents)
-        if self.growth_weight > 0:
-            fine = k.measure(motions, self.froude, settings=self.growth_settings)
-            pairs = limb_pairs(np.nan_to_num(fine.extent))
-        else:
-            pairs = limb_pairs(np.nan_to_num(kin.extent))
-        growth, slope_part, mono_part = growth_term(self.froude, pairs, self.target)
-        slopes = extent_slopes(self.froude, pairs)
+        fine = k.measure(motions, self.growth_froude, settings=self.settings)
+        ext = continuous_extent(fine.hoof_height, fine.hoof_x, self.settings.contact_threshold)
+        pairs = limb_pairs(np.nan_to_num(ext))
+        growth, slope_part, mono_part = growth_term(self.growth_froude, pairs, self.target)
+        slopes = extent_slopes(self.growth_froude, pairs)
         out = []
         for m, c in enumerate(cma):
             if not c.valid:
@@ -354,7 +375,7 @@ def _run_one(settings: EvolveSettings, seed: int, directory: Path, motion: GaitM
 
     fitness = AdjusterFitness(settings.gait, motion, froude_points=settings.froude_points,
                               growth_weight=settings.growth_weight,
-                              growth_samples=settings.growth_samples)
+                              growth_points=settings.growth_points)
     checkpoint = directory / "checkpoint.json"
 
     def on_generation(stats: Any, engine: Any) -> None:
@@ -372,7 +393,8 @@ def _run_one(settings: EvolveSettings, seed: int, directory: Path, motion: GaitM
         config = EngineConfig(
             population_size=settings.population, generations=settings.generations,
             elite_size=settings.elite, max_init_depth=settings.max_init_depth,
-            worst_score=worst_score(settings.froude_points, settings.growth_weight),
+            worst_score=worst_score(settings.froude_points, settings.growth_weight,
+                                    settings.growth_points),
             seed=seed)
         engine = Engine(grammar, fitness, config, checkpoint=checkpoint,
                         on_generation=on_generation)
@@ -429,7 +451,7 @@ def summarise(settings: EvolveSettings, motion: GaitMotion, adjuster: GaitMotion
     without = gait_response(gait, motion, None, fr, settings.plot_samples)
     fitness = AdjusterFitness(gait, motion, froude_points=settings.froude_points,
                               growth_weight=settings.growth_weight,
-                              growth_samples=settings.growth_samples)
+                              growth_points=settings.growth_points)
     f_with, f_without = fitness.score([adjuster, None])
     score_with, score_without = f_with.pop("detail"), f_without.pop("detail")
     return {
