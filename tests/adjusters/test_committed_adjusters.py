@@ -64,11 +64,13 @@ def test_limb_extent_grows_with_froude_within_the_gait(gait):
     ext = kinematic.measure(kinematic.AdjustedMotion(motion, adjuster), fr,
                             settings=settings).extent[0]
     mean = ext.mean(axis=1)  # all four limbs
-    steps = np.diff(mean)
     # every step up (to within 2 mm, a grounded hoof's travel between 1000 samples), and a
     # clear rise over the range: at least 5 cm across the gait
-    assert steps.min() > -0.002, np.round(mean, 3)
+    assert np.diff(mean).min() > -0.002, np.round(mean, 3)
     assert mean[-1] - mean[0] > 0.05, np.round(mean, 3)
+    # fore and hind each rise by 5 cm, with no dip beyond 3 mm (one sample's hoof travel)
+    for pair in (ext[:, 0:2].mean(axis=1), ext[:, 2:4].mean(axis=1)):
+        assert pair[-1] - pair[0] > 0.05 and np.diff(pair).min() > -0.003, np.round(pair, 3)
     # the unadjusted motion does not depend on the Froude number at all
     raw = kinematic.measure(kinematic.AdjustedMotion(motion, None), fr,
                             settings=settings).extent[0]

@@ -36,7 +36,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                                        "Froude range (§10.2.1)")
     s.add_argument("--gait", required=True, choices=("walk", "trot", "canter", "gallop"))
     s.add_argument("--motion", type=Path, default=None,
-                   help="gait file (default: the gait's data/gaits/G.gait or the trot seed)")
+                   help="gait file (default: data/gaits/motion/G.gait, else the trot seed)")
     s.add_argument("--adjuster", type=Path, default=None, help="gait file with an ADJUSTER "
                                                                "block (default: none)")
     s.add_argument("--froude", type=float, nargs="+", default=None,
