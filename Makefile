@@ -33,11 +33,14 @@ demo: setup setup-godot native
 	$(VENV)/bin/muybridge seed --gait trot --out out/demo/trot.gait --plot out/demo/plots
 	$(VENV)/bin/muybridge plot predictions --out out/demo/plots/predictions.png
 	$(VENV)/bin/muybridge kgts run data/plans/table_10_2.toml --plot out/demo/kgts --trace out/demo/kgts/trace.jsonl
+	$(VENV)/bin/muybridge adjusters score --plot out/demo/plots/adjusters.png
+	$(VENV)/bin/muybridge export usd --out out/demo/horse_kgts.usda --plan data/plans/table_10_2.toml
 	$(VENV)/bin/muybridge demo --out out/demo/optimise
-	@echo "demo results: out/demo (seed gait, fit report, plots, KGTS footfalls and trace; GE optimisation of the trot in out/demo/optimise)"
+	@echo "demo results: out/demo (seed gait, fit report, plots, KGTS footfalls and trace, adjusters, USD; GE optimisation of the trot in out/demo/optimise)"
 	@echo "Godot project: tools/godot4 --editor --path godot_project  (or run it: tools/godot4 --path godot_project)"
 
-test: setup lint test-python test-rust test-godot
+# pytest runs last: tests/game/ play the Godot project, which test-godot installs and builds
+test: setup lint test-rust test-godot test-python
 
 lint: setup
 	$(VENV)/bin/ruff check optimizer tests tools
@@ -51,5 +54,6 @@ test-rust:
 test-godot: setup-godot native
 	@tools/godot-test.sh
 
-bench: setup
+bench: setup setup-godot
 	@for b in tools/bench/*.py; do echo "== $$b"; $(PY) $$b || exit 1; done
+	@echo "== tools/bench/godot_runtime"; tools/bench/godot_runtime

@@ -17,6 +17,8 @@ COMMAND_MODULES: list[str] = [
     "simulate",
     "export",
     "kgts",
+    "midi",
+    "adjusters",
     "optimise",
     "experiment",
     "demo",
