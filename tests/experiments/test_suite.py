@@ -10,8 +10,10 @@ import pytest
 from helpers import tiny_config
 
 from muybridge.errors import ConfigError
+from muybridge.experiments.config import load_config
 from muybridge.experiments.suite import (
     load_experiment,
+    resized,
     run_experiment,
     stats_of,
     traversal_time,
@@ -55,6 +57,37 @@ def test_experiment_errors_name_file_and_line(tmp_path):
         load_experiment(p)
 
 
+TABLE_8_3 = "".join(f"""
+[[schedule]]
+first = {a}
+last = {b}
+weights = {{ distance = {w}, duty = 1, stride = 1, energy = 1 }}
+""" for a, b, w in [(0, 10, 1), (11, 20, 2), (21, 30, 1), (31, 40, 1), (41, 50, 1)])
+
+
+def test_resized_schedule_keeps_each_epochs_share(tmp_path):
+    cfg = load_config(tiny_config(tmp_path / "c.toml", population=75, generations=50,
+                                  extra=TABLE_8_3))
+    small = resized(cfg, population=16, generations=10)
+    assert small.ge.population_size == 16 and small.ge.generations == 10
+    # generations 0..50 onto 0..10: boundaries 11, 21, 31, 41, 51 -> round(x * 11 / 51)
+    # = 2, 5, 7, 9, 11 (by hand), so the epochs are 0-1, 2-4, 5-6, 7-8, 9-10
+    assert [(e.first, e.last) for e in small.schedule] == [(0, 1), (2, 4), (5, 6), (7, 8),
+                                                           (9, 10)]
+    assert small.schedule[1].weights["distance"] == 2.0
+    # three generations: boundaries round(x * 4 / 51) = 1, 2, 2, 3, 4 -> one epoch vanishes
+    tiny = resized(cfg, generations=3)
+    assert [(e.first, e.last) for e in tiny.schedule] == [(0, 0), (1, 1), (2, 2), (3, 3)]
+    assert tiny.ge.population_size == 75
+
+
+def test_finished_only_with_nothing_finished_is_an_error(tmp_path):
+    p = _experiment(tmp_path, '[[variant]]\nname = "a"\n')
+    with pytest.raises(ConfigError, match="no finished runs"):
+        run_experiment(load_experiment(p), out=tmp_path / "out", finished_only=True,
+                       progress=False)
+
+
 @pytest.mark.slow
 def test_tiny_experiment_summary_report_and_reuse(tmp_path):
     p = _experiment(tmp_path, """
@@ -88,3 +121,10 @@ extensions = []
                                                                        sort_keys=True)
     assert mtimes == {d.name: (d / "summary.json").stat().st_mtime
                       for d in (out / "runs").iterdir() if d.is_dir()}
+    # a partial report: a third seed has not run, so it is pending and nothing is computed
+    part = run_experiment(exp, out=out, runs=3, finished_only=True, progress=False)
+    rows = {r["variant"]: r for r in part["variants"]}
+    assert rows["warp"]["runs"] == 2 and rows["warp"]["pending_runs"] == 1
+    assert rows["plain"]["runs"] == 1 and rows["plain"]["pending_runs"] == 2
+    assert "Partial report" in (out / "report.md").read_text()
+    assert not list((out / "runs").glob("*-s3"))

@@ -24,6 +24,14 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--ray", metavar="ADDRESS", help="run on a Ray cluster ('local' starts one)")
     p.add_argument("--out", metavar="DIR", help="results directory (default results/NAME)")
     p.add_argument("--variants", metavar="A,B", help="only these variants")
+    p.add_argument("--population", type=int, metavar="P",
+                   help="population size of every variant (a cheaper version; the report "
+                        "states the sizes)")
+    p.add_argument("--generations", type=int, metavar="G",
+                   help="generations of every variant; schedules (Tables 8.3/8.4) keep "
+                        "their share of the run")
+    p.add_argument("--finished-only", action="store_true",
+                   help="run nothing: write the summary and report of the finished runs")
     add_json_flag(p)
     p.set_defaults(handler=run)
 
@@ -39,11 +47,16 @@ def run(args: argparse.Namespace) -> CommandResult:
         raise ConfigError("--runs must be >= 1")
     if args.workers < 1:
         raise ConfigError("--workers must be >= 1")
+    for flag in ("population", "generations"):
+        value = getattr(args, flag)
+        if value is not None and value < 1:
+            raise ConfigError(f"--{flag} must be >= 1")
     exp = load_experiment(args.name)
     variants = [v for v in (args.variants or "").split(",") if v]
     s = run_experiment(exp, runs=args.runs, out=args.out, workers=args.workers, ray=args.ray,
-                       variants=variants)
-    lines = [f"{exp.name}: {exp.title} ({s['runs']} runs per variant)",
+                       variants=variants, population=args.population,
+                       generations=args.generations, finished_only=args.finished_only)
+    lines = [f"{exp.name}: {exp.title} (up to {s['runs']} runs per variant)",
              f"  {'variant':28s} {'avg best':>10s} {'std err':>8s} {'avg avg':>10s}  "
              f"verified valid / within tolerance"]
     for r in s["variants"]:

@@ -328,13 +328,55 @@ def run_jobs(jobs: Sequence[Job], *, workers: int = 1, ray: str | None = None,
     return results  # type: ignore[return-value]
 
 
+def resized(config: OptimiseConfig, population: int | None = None,
+            generations: int | None = None) -> OptimiseConfig:
+    """The config with another population size and/or number of generations (a cheaper
+    version of an experiment). Schedule epochs (Tables 8.3/8.4) keep their share of the run:
+    with boundary b(x) = round(x (G + 1) / (G0 + 1)) (generations 0..G against 0..G0), an
+    epoch [first, last] becomes [b(first), b(last + 1) - 1]; epochs left empty are dropped."""
+    data = config.to_dict()
+    ge = dict(data.get("ge", {}))
+    if population is not None:
+        ge["population_size"] = population
+    if generations is not None:
+        g0 = config.ge.generations
+
+        def b(x: int) -> int:
+            return round(x * (generations + 1) / (g0 + 1))
+
+        ge["generations"] = generations
+        epochs = []
+        for e in data.get("schedule", []):
+            e = dict(e)
+            first = b(e["first"])
+            if e.get("last") is not None:
+                e["last"] = min(generations, b(e["last"] + 1) - 1)
+                if e["last"] < first:
+                    continue
+            e["first"] = first
+            epochs.append(e)
+        if "schedule" in data:
+            data["schedule"] = epochs
+    data["ge"] = ge
+    return parse_config(data, source=config.source)
+
+
 def run_experiment(exp: Experiment, *, runs: int | None = None, out: str | Path | None = None,
                    workers: int = 1, ray: str | None = None, variants: Sequence[str] = (),
-                   progress: bool = True, runs_dir: str | Path | None = None
-                   ) -> dict[str, Any]:
+                   progress: bool = True, runs_dir: str | Path | None = None,
+                   population: int | None = None, generations: int | None = None,
+                   finished_only: bool = False) -> dict[str, Any]:
     """Run (or complete) every run of an experiment, then write its summary and report.
     Runs live in `runs_dir` (default results/runs, or OUT/runs when OUT is given), keyed by
-    what they compute, so experiments that share a variant share its runs."""
+    what they compute, so experiments that share a variant share its runs. `population` and
+    `generations` resize every variant (`resized`); `finished_only` runs nothing and
+    summarises the runs that have finished (a report while the others still run)."""
+    from dataclasses import replace
+
+    if population is not None or generations is not None:
+        exp = replace(exp, variants=[replace(v, config=resized(v.config, population,
+                                                               generations))
+                                     for v in exp.variants])
     out = Path(out) if out else REPO_ROOT / "results" / exp.name
     runs_path = Path(runs_dir) if runs_dir else (out / "runs" if out != REPO_ROOT / "results"
                                                  / exp.name else RUNS_DIR)
@@ -352,13 +394,25 @@ def run_experiment(exp: Experiment, *, runs: int | None = None, out: str | Path 
             seed = exp.first_seed + k
             jobs.append(Job(v.name, seed, str(run_dir(runs_path, v.config, seed)),
                             v.config.to_dict(), v.config.source))
+    pending: dict[str, int] = {}
+    if finished_only:
+        done = [(j, _finished(Path(j.out))) for j in jobs]
+        for j, s in done:
+            if s is None:
+                pending[j.variant] = pending.get(j.variant, 0) + 1
+        jobs = [j for j, s in done if s is not None]
+        chosen = [v for v in chosen if any(j.variant == v.name for j in jobs)]
+        if not chosen:
+            raise ConfigError(f"{exp.name}: no finished runs to report yet",
+                              hint="run the experiment without --finished-only first")
     t0 = time.perf_counter()
     summaries = run_jobs(jobs, workers=workers, ray=ray, progress=progress)
     wall = time.perf_counter() - t0
     by_variant: dict[str, list[dict[str, Any]]] = {v.name: [] for v in chosen}
     for j, s in zip(jobs, summaries, strict=True):
         by_variant[j.variant].append(s)
-    return summarise(exp, out, chosen, by_variant, wall_seconds=wall, workers=workers, ray=ray)
+    return summarise(exp, out, chosen, by_variant, wall_seconds=wall, workers=workers, ray=ray,
+                     pending=pending)
 
 
 # ---- summaries ----------------------------------------------------------------------------
@@ -380,7 +434,8 @@ def _history(run: dict[str, Any]) -> list[dict[str, Any]]:
 
 def summarise(exp: Experiment, out: Path, variants: Sequence[Variant],
               runs: dict[str, list[dict[str, Any]]], *, wall_seconds: float = 0.0,
-              workers: int = 1, ray: str | None = None) -> dict[str, Any]:
+              workers: int = 1, ray: str | None = None,
+              pending: dict[str, int] | None = None) -> dict[str, Any]:
     from .plots import fitness_png
 
     rows = []
@@ -390,7 +445,10 @@ def summarise(exp: Experiment, out: Path, variants: Sequence[Variant],
         rows.append({
             "variant": v.name, "label": v.label, "runs": len(rs),
             "grammar": v.config.grammar, "extensions": v.config.extensions,
-            "invalid": v.config.invalid,
+            "invalid": v.config.invalid, "froude": v.config.froude,
+            "population_size": v.config.ge.population_size,
+            "generations": v.config.ge.generations,
+            "pending_runs": (pending or {}).get(v.name, 0),
             "best": stats_of([r["best"]["score"] for r in rs]),
             "average": stats_of([r["final_average"] for r in rs]),
             "best_thesis": stats_of([r["best"]["details"].get("thesis_score") for r in rs]),
@@ -422,7 +480,7 @@ def summarise(exp: Experiment, out: Path, variants: Sequence[Variant],
     summary: dict[str, Any] = {
         "experiment": exp.name, "title": exp.title, "thesis": exp.thesis,
         "description": exp.description, "source": exp.source, "base": exp.base,
-        "runs": rows and rows[0]["runs"], "variants": rows, "figures": figures,
+        "runs": max((r["runs"] for r in rows), default=0), "variants": rows, "figures": figures,
         "wall_seconds_this_call": wall_seconds, "workers": workers, "ray": ray,
     }
     if exp.traversal is not None:
@@ -517,48 +575,66 @@ def report(exp: Experiment, s: dict[str, Any], out: Path) -> str:
     if exp.description:
         lines += [exp.description, ""]
     rows = s["variants"]
-    n = s["runs"]
+    n = max(r["runs"] for r in rows)
     base = exp.variants[0].config
-    ge = base.ge
+    pend = sum(r.get("pending_runs", 0) for r in rows)
     lines += [
-        f"Runs per variant: **{n}** (the thesis: 30), seeds {exp.first_seed}.."
-        f"{exp.first_seed + n - 1}; population {ge.population_size}, {ge.generations} "
-        f"generations (Table 8.1 operators); {base.gait} at Froude number {base.froude:g}; "
+        f"Runs: up to **{n}** per variant (the thesis: 30), run k with seed "
+        f"{exp.first_seed} + k; sizes (population x generations, Table 8.1 operators; the "
+        f"thesis: 75 x 50) and Froude numbers per variant below; {base.gait}, "
         f"{base.sim.get('cycles', 4)} measured cycles per evaluation "
         f"(+{base.sim.get('warmup_cycles', 2)} warm-up), each best re-simulated for "
-        f"{base.verify_cycles} cycles.", "",
+        f"{base.verify_cycles} cycles.", ""]
+    if pend:
+        lines += [f"**Partial report:** {pend} run(s) had not finished when it was written "
+                  "(column *pending*); rerun the experiment to complete them.", ""]
+    lines += [
         "## Table 8.2 style summary (lower is better)", "",
-        "| Variant | grammar | Avg. Best | Std. Dev. | Std. Err. | Avg. Avg. | Std. Dev. | "
-        "Std. Err. | best, thesis score | verified valid | within 15 % |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "| Variant | grammar | P x G | Fr | runs | Avg. Best | Std. Dev. | Std. Err. | "
+        "Avg. Avg. | Std. Dev. | Std. Err. | best, thesis score | verified valid | "
+        "within 15 % |" + (" pending |" if pend else ""),
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|" + ("---|" if pend else ""),
     ]
     for r in rows:
         b, a, bt = r["best"], r["average"], r["best_thesis"]
         g = r["grammar"] + ("".join(f" + {e}" for e in r["extensions"]))
         lines.append(
-            f"| {r['label']} | {g} | {_f(b['mean'])} | {_f(b['std_dev'])} | {_f(b['std_err'])}"
-            f" | {_f(a['mean'])} | {_f(a['std_dev'])} | {_f(a['std_err'])} | "
+            f"| {r['label']} | {g} | {r['population_size']} x {r['generations']} | "
+            f"{r['froude']:g} | {r['runs']} | {_f(b['mean'])} | {_f(b['std_dev'])} | "
+            f"{_f(b['std_err'])} | {_f(a['mean'])} | {_f(a['std_dev'])} | {_f(a['std_err'])} | "
             f"{_f(bt['mean'])} | {r['verified_valid']}/{r['runs']} | "
-            f"{r['verified_pass']}/{r['runs']} |")
+            f"{r['verified_pass']}/{r['runs']} |"
+            + (f" {r.get('pending_runs', 0)} |" if pend else ""))
+    invalids = sorted({r["invalid"] for r in rows})
     lines += ["", "Avg. Best: the final best score averaged over runs; Avg. Avg.: the final "
               "generation's population average, averaged over runs (the thesis's Table 8.2 "
-              "columns). Scores use each variant's fitness "
-              f"(`invalid = \"{rows[0]['invalid']}\"`); the thesis score column scores the "
-              "same bests with every invalid motion at 10000.", ""]
-    seed_scores = [(r["label"], r["seed_score"]) for r in rows if r.get("seed_score")]
-    if seed_scores:
-        label, ss = seed_scores[0]
+              "columns). Scores use each variant's own fitness (`invalid = "
+              + " / ".join(f'"{i}"' for i in invalids) + "`, see the config); the thesis "
+              "score column scores the same bests with every invalid motion at 10000.", ""]
+    seeded = [r for r in rows if r.get("seed_score")]
+    if seeded:
         lines += ["## The unoptimised seed", "",
-                  f"The seed motion scores **{ss['score']:.1f}** with this fitness (thesis "
-                  f"score {ss['thesis_score']:.1f}; "
-                  + ("valid" if ss["valid"] else f"invalid: {ss['invalid_reason']}") + ").",
-                  ""]
+                  "The seed motion re-simulated with each variant's fitness and verification "
+                  "length, against that variant's verified bests (lower is better):", "",
+                  "| Variant | Fr | seed score | seed thesis score | seed | bests better "
+                  "than the seed |", "|---|---|---|---|---|---|"]
+        for r in seeded:
+            ss = r["seed_score"]
+            better = sum(p["best"] < ss["score"] for p in r["per_run"])
+            lines.append(f"| {r['label']} | {r['froude']:g} | {ss['score']:.1f} | "
+                         f"{ss['thesis_score']:.1f} | "
+                         + ("valid" if ss["valid"] else f"invalid: {ss['invalid_reason']}")
+                         + f" | {better}/{r['runs']} |")
+        lines += [""]
     lines += ["## Figures", ""]
     for f in s["figures"]:
         rel = Path(f["path"]).relative_to(out) if Path(f["path"]).is_relative_to(out) \
             else f["path"]
         lines += [f"![{f['title']}]({rel})", ""]
     lines += ["## Every run's best, re-simulated", "",
+              "Each best re-simulated from rest for the verification length (valid = no "
+              "fall, explosion or out-of-range component over every cycle); errors against "
+              "the dynamic-similarity predictions at the variant's Froude number.", "",
               "| Variant | seed | best | thesis score | valid | duty fore | duty hind | "
               "stride fore | stride hind | passes | wall (s) |",
               "|---|---|---|---|---|---|---|---|---|---|---|"]
