@@ -227,9 +227,11 @@ class PhysicsFitness:
         self.predictions = Predictions.for_gait(self.config.gait, self.config.froude,
                                                 sk.hip_height)
 
-    def evaluate(self, gaits: Sequence[Gait],
-                 weights: FitnessWeights | None = None) -> list[Evaluation]:
-        measured = self.simulator.run(gaits)
+    def evaluate(self, gaits: Sequence[Gait], weights: FitnessWeights | None = None,
+                 kd: Sequence[dict[str, tuple[float, float]]] | None = None
+                 ) -> list[Evaluation]:
+        """`kd`: optional spring-damper coefficients per gait (see `Simulator.run`)."""
+        measured = self.simulator.run(gaits, kd)
         return [self.rescore(m, weights) for m in measured]
 
     def rescore(self, m: Measurements, weights: FitnessWeights | None = None) -> Evaluation:

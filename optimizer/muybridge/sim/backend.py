@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import os
 from abc import ABC, abstractmethod
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 
@@ -36,9 +37,12 @@ class PhysicsBackend(ABC):
         self.threads = max(1, threads or os.cpu_count() or 1)
 
     @abstractmethod
-    def run(self, controls: np.ndarray) -> np.ndarray:
+    def run(self, controls: np.ndarray, kd: Sequence[Mapping[str, tuple[float, float]]] | None
+            = None) -> np.ndarray:
         """controls (n_runs, n_steps, nu + n_locks) -> sensordata (n_runs, n_steps, nsensor);
-        row k of both is the state at time k * dt (controls act from there to k + 1)."""
+        row k of both is the state at time k * dt (controls act from there to k + 1).
+        `kd`: optionally other spring-damper coefficients per run ({free DOF: (k, b)}, as
+        `HorseMjcf.kd`), e.g. for a spring-damper optimisation (thesis §9.2.3)."""
 
     def close(self) -> None:  # noqa: B027 - optional hook
         pass
@@ -71,12 +75,30 @@ class MujocoBackend(PhysicsBackend):
         self.n_control = mujoco.mj_stateSize(m, self.control_spec)
         self._pool = rollout.Rollout(nthread=self.threads if self.threads > 1 else 0)
 
-    def run(self, controls: np.ndarray) -> np.ndarray:
+    def with_kd(self, kd: Mapping[str, tuple[float, float]]):
+        """A copy of the compiled model with other spring-damper coefficients: the same
+        numbers the MJCF's `position` (kp) and `velocity` (kv) actuators would compile to."""
+        import copy
+
+        m = copy.copy(self.model)
+        h = self.horse
+        for dof, jn in zip(h.free_dofs, h.joint_names, strict=True):
+            k, b = (float(v) for v in kd[dof])
+            kp, kv = m.actuator(f"kp_{jn}"), m.actuator(f"kv_{jn}")
+            kp.gainprm[0], kp.biasprm[1] = k, -k
+            kv.gainprm[0], kv.biasprm[2] = b, -b
+        return m
+
+    def run(self, controls: np.ndarray, kd: Sequence[Mapping[str, tuple[float, float]]] | None
+            = None) -> np.ndarray:
         controls = np.ascontiguousarray(controls, dtype=np.float64)
         n_runs, n_steps, width = controls.shape
         if width != self.n_control:
             raise ValueError(f"controls have {width} columns, the model takes {self.n_control}")
         m = self.model
+        if kd is not None and len(kd) != n_runs:
+            raise ValueError(f"{len(kd)} spring-damper sets for {n_runs} runs")
+        models = [m] * n_runs if kd is None else [self.with_kd(c) for c in kd]
         sensordata = np.empty((n_runs, n_steps, m.nsensordata))
         state0 = np.ascontiguousarray(np.broadcast_to(self.initial_state,
                                                       (n_runs, self.initial_state.size)))
@@ -88,7 +110,7 @@ class MujocoBackend(PhysicsBackend):
         self._mj.set_mju_user_warning(self._count_warning)
         try:
             # one run per chunk keeps the thread assignment irrelevant to the results
-            self._pool.rollout([m] * n_runs, self.datas, state0, controls,
+            self._pool.rollout(models, self.datas, state0, controls,
                                control_spec=self.control_spec, skip_checks=True,
                                nstep=n_steps, initial_warmstart=warm, state=None,
                                sensordata=sensordata, chunk_size=1)

@@ -158,7 +158,12 @@ class NewtonBackend(PhysicsBackend):
         enabled.assign(values)
         self.solver.notify_model_changed(self._newton.ModelFlags.CONSTRAINT_PROPERTIES)
 
-    def run(self, controls: np.ndarray) -> np.ndarray:
+    def run(self, controls: np.ndarray, kd=None) -> np.ndarray:  # type: ignore[override]
+        if kd is not None:
+            from .backend import BackendError
+
+            raise BackendError("the newton backend runs one spring-damper set per model",
+                               hint="use the mujoco backend for per-run coefficients")
         n_runs, n_steps, width = controls.shape
         h = self.horse
         if width != h.n_actuators + h.n_free:

@@ -97,21 +97,36 @@ class Simulator:
         self.close()
 
     # ---- running ----------------------------------------------------------------------
-    def run(self, gaits: Sequence[Gait]) -> list[Measurements]:
+    def run(self, gaits: Sequence[Gait],
+            kd: Sequence[dict[str, tuple[float, float]]] | None = None) -> list[Measurements]:
         """Measurements of every gait, in order. Never raises for a bad gait: a diverging
         simulation or a curve that gives NaN comes back with `exploded` / `nonfinite_targets`.
+        `kd`: optional spring-damper coefficients per gait ({free DOF: (k, b)}, every free DOF
+        of the model), instead of the simulator's own (mujoco backend).
 
         Runs in chunks, pipelined: while the physics (which releases the GIL) steps one chunk
         on every core, this thread builds the next chunk's controls and measures the last."""
         from concurrent.futures import ThreadPoolExecutor
 
         out: list[Measurements] = []
+        if kd is not None:
+            if len(kd) != len(gaits):
+                raise ValueError(f"{len(kd)} spring-damper sets for {len(gaits)} gaits")
+            free = set(self.horse.free_dofs)
+            for c in kd:
+                if set(c) != free:
+                    from .kd import KdFileError
+
+                    missing = sorted(free - set(c))
+                    raise KdFileError("a spring-damper set must cover every free DOF"
+                                      + (f"; missing {', '.join(missing)}" if missing else ""))
         size = max(1, self.config.chunk)
         pending = None
         with ThreadPoolExecutor(max_workers=1, thread_name_prefix="physics") as pool:
             for start in range(0, len(gaits), size):
                 controls, bad = control_arrays(self.horse, self.plan, gaits[start:start + size])
-                job = pool.submit(self.backend.run, controls)
+                chunk_kd = None if kd is None else kd[start:start + size]
+                job = pool.submit(self.backend.run, controls, chunk_kd)
                 if pending is not None:
                     out.extend(self._measure(*pending))
                 pending = (job, controls, bad)
