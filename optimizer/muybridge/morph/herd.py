@@ -1,0 +1,87 @@
+"""Herds (thesis §9.2.5): horse morphologies of given ages and sexes, each with spring-dampers and
+motion optimised for it (the sequential approach of §9.2.3), exported for Godot and DCC tools.
+
+`export_member` writes one morphology's files into a herd directory:
+
+    NAME.horse, NAME.kd     the VMS model and its spring-damper file (sim/kd.py format)
+    NAME.GAIT.gait          its motion (App. C.1.1)
+    NAME.gaits.json         its gait library (format muybridge-gait-library 1, unchanged)
+    NAME.usda               its USD stage (when the USD exporter is available)
+
+and `herd_manifest.write_herd` lists them in `herd.json`. The optimisation that produces the
+motion and coefficients is `morph.study` (`muybridge herd` wires the two).
+"""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+from typing import Any
+
+from ..model import ModelFile, build_skeleton, format_model_file
+from ..sim.kd import KdFile
+from .herd_manifest import HerdMember
+from .kd import write_kd
+
+# coat colours (linear RGB-ish albedo), darkening with age; fillies chestnut, colts bay
+_COATS = {"filly": (0.62, 0.36, 0.18), "colt": (0.42, 0.26, 0.15), "adult": (0.3, 0.2, 0.14)}
+
+
+def coat(sex: str, age_weeks: float | None) -> tuple[float, float, float]:
+    base = _COATS.get(sex, _COATS["adult"])
+    if age_weeks is None:
+        return base
+    light = max(0.0, min(1.0, 1.0 - age_weeks / 84.0)) * 0.35  # foals lighter
+    return tuple(round(c + (1.0 - c) * light, 4) for c in base)  # type: ignore[return-value]
+
+
+def member_name(sex: str, age_weeks: float) -> str:
+    return f"{sex}_{age_weeks:g}w".replace(".", "_")
+
+
+def member_label(sex: str, age_weeks: float | None) -> str:
+    return f"{age_weeks:g}-week {sex}" if age_weeks is not None else "adult"
+
+
+def export_member(out: Path, name: str, label: str, age_weeks: float | None, sex: str,
+                  model: ModelFile, kd: KdFile, motion: Path, *, gait: str = "trot",
+                  count: int = 4, optimisation: dict[str, Any] | None = None,
+                  header: str = "", usd: bool = True) -> HerdMember:
+    """Write one member's files (module doc) and return its manifest entry."""
+    from dataclasses import replace
+
+    from ..export.library import write_library
+    from ..fileio import write_text_atomic
+    from ..kgts.build import build_kgts_data
+
+    out.mkdir(parents=True, exist_ok=True)
+    model_path, kd_path = out / f"{name}.horse", out / f"{name}.kd"
+    motion_path = out / f"{name}.{gait}.gait"
+    mf = replace(model, kd_file=kd_path.name, model=name.upper())
+    write_kd(kd_path, kd, f"Spring-dampers for {name} ({label}), written by muybridge herd.")
+    write_text_atomic(model_path, header + format_model_file(mf))
+    if Path(motion).resolve() != motion_path.resolve():
+        shutil.copyfile(motion, motion_path)
+    sk = build_skeleton(mf)
+    data = build_kgts_data(skeleton=sk, model_path=model_path,
+                           motion_files={gait: motion_path})
+    library = out / f"{name}.gaits.json"
+    write_library(library, data, sk)
+    usd_name = None
+    if usd:
+        usd_name = export_usd(out / f"{name}.usda", sk, motion_path, gait)
+    return HerdMember(name=name, label=label, age_weeks=age_weeks, sex=sex,
+                      library=library.name, model=model_path.name, kd=kd_path.name,
+                      motion=motion_path.name, usd=usd_name, hip_height=sk.hip_height,
+                      mass=sk.total_mass, count=count, colour=coat(sex, age_weeks),
+                      optimisation=optimisation or {})
+
+
+def export_usd(path: Path, skeleton: Any, motion: Path, gait: str) -> str | None:
+    """The member's USD stage (one gait cycle on its skeleton), or None when this checkout has
+    no USD exporter (`muybridge.export.usd`)."""
+    try:
+        from ..export import usd as usd_export  # noqa: F401
+    except ImportError:
+        return None
+    raise NotImplementedError  # wired when the USD exporter is on main
