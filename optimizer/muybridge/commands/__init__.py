@@ -19,6 +19,8 @@ COMMAND_MODULES: list[str] = [
     "kgts",
     "morph",
     "sd",
+    "herd",
+    "retarget",
 ]
 
 

@@ -31,6 +31,9 @@ def add_study_options(p: argparse.ArgumentParser, *, population: int, generation
     p.add_argument("--warmup", type=int, default=2, help="unmeasured cycles after release")
     p.add_argument("--invalid", choices=("graded", "thesis"), default="graded",
                    help="how invalid motion scores (thesis: all 10000)")
+    p.add_argument("--scales", default=None, metavar="S,S,...",
+                   help="the uniform s-d scan's scale factors (default 0.05 .. 1.5 by 0.05; "
+                        "retargeting: 24 log-spaced from 0.01 to 1.5)")
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--threads", type=int, default=1, help="physics threads (default 1: the "
                                                           "machine is shared)")
@@ -49,7 +52,10 @@ def base_gait_path(args: argparse.Namespace) -> Path:
 def settings_from(args: argparse.Namespace, parallel_generations: int | None = None):
     from ..morph.study import StudySettings
 
-    return StudySettings(
+    extra = {}
+    if args.scales:
+        extra["scales"] = tuple(_floats(args.scales))
+    return StudySettings(**extra,
         gait=args.gait, froude=args.froude, population=args.population,
         sd_generations=args.sd_generations, motion_generations=args.motion_generations,
         parallel_generations=(parallel_generations if parallel_generations is not None

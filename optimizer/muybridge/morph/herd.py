@@ -85,3 +85,73 @@ def export_usd(path: Path, skeleton: Any, motion: Path, gait: str) -> str | None
     except ImportError:
         return None
     raise NotImplementedError  # wired when the USD exporter is on main
+
+
+def run_herd(out: Path, *, ages: list[float], sexes: list[str], settings: Any,
+             base_gait: str | Path, count: int = 4, usd: bool = True,
+             install: Path | None = None, progress: bool = True) -> dict[str, Any]:
+    """Every (age, sex) model: the VMS model, the s-d scan, the sequential optimisation
+    (s-d GE, then motion GE; `morph.study`), a stand/trot check, and its herd files; then
+    herd.json. `install`: also copy the herd into that directory (the Godot project's)."""
+    from ..fileio import write_json_atomic
+    from ..model import DEFAULT_MODEL, parse_model_file
+    from ..model.allometry import load_growth_table, morph_model
+    from ..motion.gaitfile import load_gait
+    from ..runinfo import write_run_json
+    from ..sim.kd import load_kd
+    from .herd_manifest import write_herd
+    from .sd import check_model
+    from .study import scan_stage, sequential, write_model
+
+    out.mkdir(parents=True, exist_ok=True)
+    write_run_json(out, {"settings": settings.to_dict(), "ages": ages, "sexes": sexes,
+                         "count": count, "base_gait": str(base_gait)}, settings.seed)
+    base = parse_model_file(DEFAULT_MODEL)
+    base_kd = load_kd(build_skeleton(base).kd_file)  # type: ignore[arg-type]
+    table = load_growth_table()
+    work = out / "optimisation"
+    members: list[HerdMember] = []
+    checks = {}
+    for age in ages:
+        for sex in sexes:
+            name = member_name(sex, age)
+            morph = morph_model(base, age, sex, table, name=name.upper())
+            mdir = work / name
+            model_path = write_model(mdir, morph.model, name)
+            scan = scan_stage(mdir / "scan", model_path, base_kd, base_gait, settings)
+            seq = sequential(mdir / "seq", model_path, scan, base_gait, settings,
+                             progress=progress)
+            kd = load_kd(seq["kd"])
+            verify = settings.sim().with_(cycles=max(settings.cycles, 6))
+            check = check_model(morph.skeleton, kd, load_gait(seq["gait"]), verify,
+                                settings.fitness_weights())
+            checks[name] = check
+            hh = morph.comparison()["hip_height"]
+            opt = {"scan_scale": scan["best_scale"], "sd_score": seq["sd"]["best_score"],
+                   "motion_score": seq["motion"]["best_score"], "stands": check["stands"],
+                   "trots": check["trots"], "in_range": check["in_range"],
+                   "verify_fitness": check["fitness"], "duty_factor": check["duty_factor"],
+                   "stride_length": check["stride_length"], "predicted": check["predicted"],
+                   "hip_height_predicted": hh["predicted"]}
+            members.append(export_member(out, name, member_label(sex, age), age, sex,
+                                         morph.model, kd, Path(seq["gait"]),
+                                         gait=settings.gait, count=count, optimisation=opt,
+                                         usd=usd))
+    doc = write_herd(out / "herd.json", members, gait=settings.gait, froude=1.8,
+                     provenance={"base_model": str(DEFAULT_MODEL.name),
+                                 "growth_table": "allometry_thoroughbred.toml (Table 9.1)",
+                                 "settings": settings.to_dict()})
+    write_json_atomic(out / "checks.json", checks)
+    if install is not None:
+        install.mkdir(parents=True, exist_ok=True)
+        for p in install.iterdir():
+            if p.is_file():
+                p.unlink()
+        for m in members:
+            for f in (m.library, m.model, m.kd, m.motion, m.usd):
+                if f:
+                    shutil.copyfile(out / f, install / f)
+        shutil.copyfile(out / "herd.json", install / "herd.json")
+    return {"out": str(out), "manifest": str(out / "herd.json"), "members": doc["members"],
+            "horses": sum(m.count for m in members), "installed": str(install) if install
+            else None}

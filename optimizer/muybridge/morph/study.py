@@ -90,18 +90,21 @@ class StudySettings:
 
 
 def seed_curves(path: str | Path) -> list[SeedCurve]:
-    """A gait file's curves as the Grammar Writer takes them (sums of sinusoids as terms)."""
+    """A gait file's curves as the Grammar Writer takes them: sums of sinusoids as terms, so
+    that the numerical grammar can vary each one. An optimised curve with appended functions
+    (`+ 0.4 * cos( 3 * 2 * PI * t )`) is rewritten as the sum of sinusoids it equals (the
+    simplifier's canonical form, `SumOfSinusoids.from_expr`), which is how one model's best
+    motion seeds the next model's grammar in the retargeting sequence (§9.1.1)."""
     blocks = read_gait_blocks(path) if Path(path).suffix != ".json" else [load_gait(path)]
     out: list[SeedCurve] = []
     for curve in blocks[0].curves.values():
         if not isinstance(curve, ExprCurve):
             raise ConfigError("seed curves must be SIN expressions", file=path)
         s = curve.sinusoids
-        text = curve.to_text()
-        if s is not None and s.to_text() == text:
+        if s is not None:
             out.append((s.offset, [(t.harmonic, t.amplitude, t.phase) for t in s.terms]))
         else:
-            out.append(text)
+            out.append(curve.to_text())
     return out
 
 
@@ -259,8 +262,13 @@ def sequential(out: Path, model_path: Path, scan: dict[str, Any], base_gait: str
                       motion_grammar(base_gait, settings.vary_percent),
                       spec_for(settings, model_path, kd_path, None),
                       settings.engine(settings.motion_generations, seed + 1), progress=progress)
+    # the motion GE's population holds variations of the seed, not the seed itself: keep the
+    # base motion when no variation beat it (both stages score with the same fitness)
+    improved = "gait" in motion["files"] and motion["best_score"] <= sd["best_score"]
     return {"sd": sd, "motion": motion, "kd": kd_path,
-            "gait": motion["files"].get("gait", str(base_gait))}
+            "gait": motion["files"]["gait"] if improved else str(base_gait),
+            "best_score": min(motion["best_score"], sd["best_score"]),
+            "motion_improved": improved}
 
 
 def parallel(out: Path, model_path: Path, scan: dict[str, Any], base_gait: str | Path,
