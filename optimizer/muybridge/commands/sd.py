@@ -32,8 +32,9 @@ def add_study_options(p: argparse.ArgumentParser, *, population: int, generation
     p.add_argument("--invalid", choices=("graded", "thesis"), default="graded",
                    help="how invalid motion scores (thesis: all 10000)")
     p.add_argument("--scales", default=None, metavar="S,S,...",
-                   help="the uniform s-d scan's scale factors (default 0.05 .. 1.5 by 0.05; "
-                        "retargeting: 24 log-spaced from 0.01 to 1.5)")
+                   help="the uniform s-d scan's scale factors (default 0.05 .. 1.0 by 0.05, "
+                        "continued for models heavier than the base; retargeting: 24 "
+                        "log-spaced from 0.01 to 1.5)")
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--threads", type=int, default=1, help="physics threads (default 1: the "
                                                           "machine is shared)")

@@ -35,9 +35,26 @@ from .kd import scale_kd
 from .physics import energy_constant_for, physics_for
 
 DEVIATION_ONLY = FitnessWeights(stride=0.0, duty=0.0, energy=0.0, distance=0.0, deviation=1.0)
-DEFAULT_SCALES = tuple(round(0.05 * i, 2) for i in range(1, 31))  # 0.05 .. 1.5
-"""The scan's resolution: 5 % of the base model's coefficients up to 150 % (an 84-week model
-is heavier than the adult base, Table 9.1)."""
+DEFAULT_SCALES = tuple(round(0.05 * i, 2) for i in range(1, 21))  # 0.05 .. 1.0
+"""The scan's resolution: 5 % steps of the base model's coefficients up to the base range
+itself ("each model's ideal s-d coefficient range will fall beneath this maximum value",
+§9.2.3). A model heavier than the base (Table 9.1 passes 1 before 84 weeks) gets the steps
+continued up to its dimensional estimate (`scales_for`)."""
+
+
+def scales_for(skeleton: Skeleton, scales: Sequence[float] = DEFAULT_SCALES) -> tuple[float, ...]:
+    """`scales`, continued in the same steps up to the model's k ~ M h estimate when that is
+    above their maximum (a model heavier and taller than the base)."""
+    from .physics import base_mass_and_hip
+
+    m0, h0 = base_mass_and_hip()
+    estimate = skeleton.total_mass * skeleton.hip_height / (m0 * h0)
+    out = list(scales)
+    if len(out) >= 2 and estimate > max(out):
+        step = out[-1] - out[-2]
+        while out[-1] < estimate - 1e-9:
+            out.append(round(out[-1] + step, 6))
+    return tuple(out)
 
 
 def survival(m: Any) -> float:

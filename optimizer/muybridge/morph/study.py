@@ -40,7 +40,7 @@ from ..sim.kd import KdFile
 from ..sim.simulator import SimConfig
 from .fitness import MorphFitness, MorphSpec, motion_from_lines, parse_phenotype
 from .kd import kd_text, parse_kd_lines, scale_kd
-from .sd import DEFAULT_SCALES, best_point, kd_grammar_values, uniform_scan
+from .sd import DEFAULT_SCALES, best_point, kd_grammar_values, scales_for, uniform_scan
 
 MOTION_TEMPLATE = GRAMMAR_DIR / "numerical_concatenating.bnf"
 SD_TEMPLATE = GRAMMAR_DIR / "spring_damper.bnf"
@@ -94,18 +94,45 @@ def seed_curves(path: str | Path) -> list[SeedCurve]:
     that the numerical grammar can vary each one. An optimised curve with appended functions
     (`+ 0.4 * cos( 3 * 2 * PI * t )`) is rewritten as the sum of sinusoids it equals (the
     simplifier's canonical form, `SumOfSinusoids.from_expr`), which is how one model's best
-    motion seeds the next model's grammar in the retargeting sequence (§9.1.1)."""
+    motion seeds the next model's grammar in the retargeting sequence (§9.1.1). A curve that
+    is no sum of sinusoids at all (a stance-warped one, `t` replaced by a function of `t`) is
+    sampled and Fourier-fitted (`FIT_SAMPLES` samples, harmonics `FIT_HARMONICS`, terms of at
+    least `FIT_THRESHOLD` degrees; thesis §6.2.1), `fit_error` says how closely."""
     blocks = read_gait_blocks(path) if Path(path).suffix != ".json" else [load_gait(path)]
     out: list[SeedCurve] = []
     for curve in blocks[0].curves.values():
         if not isinstance(curve, ExprCurve):
             raise ConfigError("seed curves must be SIN expressions", file=path)
-        s = curve.sinusoids
-        if s is not None:
-            out.append((s.offset, [(t.harmonic, t.amplitude, t.phase) for t in s.terms]))
-        else:
-            out.append(curve.to_text())
+        s = curve.sinusoids if curve.sinusoids is not None else fit_sinusoids(curve)
+        out.append((s.offset, [(t.harmonic, t.amplitude, t.phase) for t in s.terms]))
     return out
+
+
+FIT_SAMPLES = 256
+FIT_HARMONICS = (1, 12)
+FIT_THRESHOLD = 0.25  # degrees, the project's seed setting (data/seed/trot.toml)
+
+
+def fit_sinusoids(curve: ExprCurve):
+    """The sum of sinusoids nearest a periodic curve (module doc of `seed_curves`), with the
+    amplitudes and phases rounded to 4 decimals (what a grammar alternative carries)."""
+    import numpy as np
+
+    from ..motion.fourier import fourier_fit
+    from ..motion.sinusoids import Sinusoid, SumOfSinusoids
+
+    t = np.arange(FIT_SAMPLES) / FIT_SAMPLES
+    fit = fourier_fit(curve.evaluate(t), threshold=FIT_THRESHOLD, harmonics=FIT_HARMONICS)
+    return SumOfSinusoids(round(fit.offset, 4), tuple(
+        Sinusoid(round(x.amplitude, 4), x.harmonic, round(x.phase, 4)) for x in fit.terms))
+
+
+def fit_error(curve: ExprCurve) -> float:
+    """Largest |curve - fit_sinusoids(curve)| over a cycle (degrees)."""
+    import numpy as np
+
+    t = np.linspace(0, 1, 1001)
+    return float(np.max(np.abs(curve.evaluate(t) - fit_sinusoids(curve).evaluate(t))))
 
 
 def _template(*paths: Path) -> tuple[str, str]:
@@ -226,7 +253,8 @@ def scan_stage(out: Path, model_path: Path, base_kd: KdFile, gait_path: str | Pa
         return json.loads(path.read_text(encoding="utf-8"))
     out.mkdir(parents=True, exist_ok=True)
     sk = build_skeleton(parse_model_file(model_path))
-    points = uniform_scan(sk, base_kd, load_gait(gait_path), settings.sim(), settings.scales)
+    scales = scales_for(sk, settings.scales)
+    points = uniform_scan(sk, base_kd, load_gait(gait_path), settings.sim(), scales)
     best = best_point(points)
     kd = scale_kd(base_kd, best.scale)
     write_text_atomic(out / "scan.kd", kd_text(kd, f"base coefficients x {best.scale:g} (the "
