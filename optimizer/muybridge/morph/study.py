@@ -76,9 +76,13 @@ class StudySettings:
         return FitnessWeights(**self.weights)
 
     def engine(self, generations: int, seed: int) -> EngineConfig:
+        from .fitness import GRADED_WORST, WORST_SCORE
+
         elite = max(1, round(self.population * 7 / 75))  # Table 8.1's 7 of 75
+        # an individual that maps to no phenotype scores what the fitness's worst is
+        worst = GRADED_WORST if self.invalid == "graded" else WORST_SCORE
         return EngineConfig(population_size=self.population, generations=generations,
-                            elite_size=elite, seed=seed)
+                            elite_size=elite, seed=seed, worst_score=worst)
 
     def to_dict(self) -> dict[str, Any]:
         d = asdict(self)
