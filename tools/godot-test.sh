@@ -119,27 +119,34 @@ if errs=$(our_errors "$out/tests.log"); then :; else
     fail "SCRIPT ERROR or ERROR naming res:// during the tests"
 fi
 
-# 4. Screenshot under Xvfb with OpenGL (Mesa llvmpipe); a blank frame fails.
-if [ "$screenshot" = 1 ]; then
-    png="$out/screenshot.png"
+# 4. Screenshots under Xvfb with OpenGL (Mesa llvmpipe); a blank frame fails. The main scene to
+#    screenshot.png, the herd scene (scenes/herd.tscn, thesis 9.2.5) to herd.png.
+# screenshot NAME SCENE [FRAMES]
+screenshot_scene() {
+    local name=$1 scene=$2 frames=${3:-10}
+    local png="$out/$name.png"
     rm -f "$png"
-    rc=0
+    local rc=0
     # timeout inside xvfb-run, so that xvfb-run still stops its X server when godot is killed
     timeout -k 10 180 xvfb-run -a -s "-screen 0 1280x720x24 -nolisten tcp" \
         timeout -k 5 120 "$godot" --rendering-driver opengl3 --audio-driver Dummy \
         --resolution 1280x720 --path "$project" -s res://tests/screenshot.gd -- --out "$png" \
-        > "$out/screenshot.log" 2>&1 || rc=$?
-    grep -E '^screenshot:' "$out/screenshot.log" >&2 || true
+        --scene "$scene" --frames "$frames" > "$out/$name.log" 2>&1 || rc=$?
+    grep -E '^screenshot:' "$out/$name.log" >&2 || true
     if [ "$rc" != 0 ]; then
-        cat "$out/screenshot.log" >&2
-        fail "screenshot test exited $rc (1: blank frame)"
+        cat "$out/$name.log" >&2
+        fail "$name: screenshot test exited $rc (1: blank frame)"
     elif [ ! -s "$png" ]; then
-        fail "screenshot test wrote no PNG"
-    elif ! our_errors "$out/screenshot.log" >&2; then
-        fail "errors naming res:// during the screenshot"
+        fail "$name: screenshot test wrote no PNG"
+    elif ! our_errors "$out/$name.log" >&2; then
+        fail "errors naming res:// during the $name screenshot"
     else
         passed=$((passed + 1))
     fi
+}
+if [ "$screenshot" = 1 ]; then
+    screenshot_scene screenshot res://scenes/main.tscn
+    [ -f "$project/scenes/herd.tscn" ] && screenshot_scene herd res://scenes/herd.tscn 40
 fi
 
 echo "godot: $passed passed, $failures failed"

@@ -77,15 +77,27 @@ def export_member(out: Path, name: str, label: str, age_weeks: float | None, sex
                       optimisation=optimisation or {})
 
 
-def export_usd(path: Path, skeleton: Any, motion: Path, gait: str) -> str | None:
-    """The member's USD stage (one gait cycle on its skeleton), or None when this checkout has
-    no USD exporter (`muybridge.export.usd`)."""
+def export_usd(path: Path, skeleton: Any, motion: Path, gait: str,
+               froude: float = 1.8) -> str | None:
+    """The member's USD stage: its skeleton and body with one cycle of its motion at `froude`
+    (`muybridge.export.usd`, UsdSkel), reopened and checked; None when this checkout has no USD
+    exporter."""
     try:
-        from ..export import usd as usd_export  # noqa: F401
+        from ..export import usd as usd_export
     except ImportError:
         return None
-    raise NotImplementedError  # wired when the USD exporter is on main
+    from ..motion.gaitfile import load_gait
 
+    clip = usd_export.gait_cycle_clip(skeleton, gait, load_gait(motion), froude=froude)
+    usd_export.write_usd(path, skeleton, [clip],
+                         comment=f"{skeleton.name}: {gait} optimised for this morphology "
+                                 "(muybridge herd, thesis 9.2)")
+    check = usd_export.check_usd(path)
+    if not check.ok:
+        from .herd_manifest import HerdError
+
+        raise HerdError(f"USD check failed: {'; '.join(check.errors)}", file=path)
+    return path.name
 
 def run_herd(out: Path, *, ages: list[float], sexes: list[str], settings: Any,
              base_gait: str | Path, count: int = 4, usd: bool = True,
