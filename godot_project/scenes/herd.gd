@@ -223,7 +223,7 @@ func _place_camera() -> void:
 	var ranks := 0.0
 	for m in _members:
 		ranks += float(m["count"])
-	var depth := ceil(ranks / 4.0) * rank_spacing
+	var depth := ceilf(ranks / 4.0) * rank_spacing
 	var centre := Vector3(0.0, 0.9, depth * 0.5 - herd_position())
 	_camera.look_at_from_position(centre + Vector3(16.0, 6.5, -6.0), centre)
 
