@@ -117,6 +117,9 @@ def test_herd_cli_writes_a_valid_herd(tmp_path, capsys):
     assert lib["hip_height"] == pytest.approx(m["hip_height"])
     assert lib["format"] == "muybridge-gait-library" and lib["format_version"] == 1
     assert isinstance(m["optimisation"]["stands"], bool)
+    report = (out / "report.md").read_text()
+    assert "| 26-week filly | 1.195 | 1.195 |" in report  # 0.6907 * 26^0.1009 * 1.24524
+    assert not (out / "herd.usda").exists()  # --no-usd
 
 
 @pytest.mark.slow

@@ -17,8 +17,9 @@ def _floats(text: str) -> list[float]:
 def add_study_options(p: argparse.ArgumentParser, *, population: int, generations: int) -> None:
     """Options shared by `sd`, `herd` and `retarget` (thesis defaults in brackets)."""
     p.add_argument("--base-gait", type=Path, default=None,
-                   help="the motion optimised for the base model (default: data/gaits/trot.gait "
-                        "when present, else the trot seed)")
+                   help="the motion optimised for the base model (default: "
+                        "data/optimised/GAIT.gait when present, else data/morph/base_GAIT.gait, "
+                        "else the seed)")
     p.add_argument("--gait", default="trot")
     p.add_argument("--froude", type=float, default=1.31)
     p.add_argument("--population", type=int, default=population,
@@ -42,12 +43,18 @@ def add_study_options(p: argparse.ArgumentParser, *, population: int, generation
 
 
 def base_gait_path(args: argparse.Namespace) -> Path:
+    """The motion optimised for the base model: --base-gait, else the physics-optimised
+    data/optimised/GAIT.gait, else chapter 9's own data/morph/base_GAIT.gait, else the seed
+    (which falls on the physics horse: its runs are invalid)."""
     from .. import DATA_DIR
 
     if args.base_gait is not None:
         return args.base_gait
-    optimised = DATA_DIR / "gaits" / f"{args.gait}.gait"
-    return optimised if optimised.is_file() else DATA_DIR / "seed" / f"{args.gait}.gait"
+    for candidate in (DATA_DIR / "optimised" / f"{args.gait}.gait",
+                      DATA_DIR / "morph" / f"base_{args.gait}.gait"):
+        if candidate.is_file():
+            return candidate
+    return DATA_DIR / "seed" / f"{args.gait}.gait"
 
 
 def settings_from(args: argparse.Namespace, parallel_generations: int | None = None):

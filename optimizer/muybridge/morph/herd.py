@@ -8,6 +8,9 @@ motion optimised for it (the sequential approach of §9.2.3), exported for Godot
     NAME.gaits.json         its gait library (format muybridge-gait-library 1, unchanged)
     NAME.usda               its USD stage (when the USD exporter is available)
 
+and, for the whole herd, `herd.usda`: one stage with every member's stage as a payload
+`count` times, side by side (one row per morphology), and `report.md` (`herd_report`).
+
 and `herd_manifest.write_herd` lists them in `herd.json`. The optimisation that produces the
 motion and coefficients is `morph.study` (`muybridge herd` wires the two).
 """
@@ -63,8 +66,10 @@ def export_member(out: Path, name: str, label: str, age_weeks: float | None, sex
     if Path(motion).resolve() != motion_path.resolve():
         shutil.copyfile(motion, motion_path)
     sk = build_skeleton(mf)
+    # the member's own motion plays as it was optimised: the evolved adjusters of
+    # data/gaits/adjusters were fitted to the seed's kinematics, not to this motion
     data = build_kgts_data(skeleton=sk, model_path=model_path,
-                           motion_files={gait: motion_path})
+                           motion_files={gait: motion_path}, adjuster_files={gait: None})
     library = out / f"{name}.gaits.json"
     write_library(library, data, sk)
     usd_name = None
@@ -154,16 +159,123 @@ def run_herd(out: Path, *, ages: list[float], sexes: list[str], settings: Any,
                                  "growth_table": "allometry_thoroughbred.toml (Table 9.1)",
                                  "settings": settings.to_dict()})
     write_json_atomic(out / "checks.json", checks)
+    herd_report(out)
+    herd_stage = write_herd_usd(out / "herd.usda", members) if usd else None
     if install is not None:
         install.mkdir(parents=True, exist_ok=True)
         for p in install.iterdir():
             if p.is_file():
                 p.unlink()
         for m in members:
-            for f in (m.library, m.model, m.kd, m.motion, m.usd):
+            for f in (m.library, m.model, m.kd, m.motion):  # Godot reads no USD
                 if f:
                     shutil.copyfile(out / f, install / f)
         shutil.copyfile(out / "herd.json", install / "herd.json")
-    return {"out": str(out), "manifest": str(out / "herd.json"), "members": doc["members"],
+    return {"out": str(out), "manifest": str(out / "herd.json"), "report": str(out / "report.md"),
+            "usd": str(herd_stage) if herd_stage else None,
+            "members": doc["members"],
             "horses": sum(m.count for m in members), "installed": str(install) if install
             else None}
+
+
+def herd_report(out: Path) -> str:
+    """report.md of a herd directory from its herd.json and checks.json: per morphology its
+    hip height against Table 9.1, the optimisation's scores and the verification run (stands,
+    trots validly, duty factor and stride errors against the dynamic-similarity predictions)."""
+    import json
+    import math
+
+    from ..fileio import write_text_atomic
+    from .sd import prediction_errors
+
+    doc = json.loads((out / "herd.json").read_text(encoding="utf-8"))
+    checks = json.loads((out / "checks.json").read_text(encoding="utf-8"))
+    settings = doc.get("provenance", {}).get("settings", {})
+
+    def pct(x: float | None) -> str:
+        return "n/a" if x is None or not math.isfinite(x) else f"{100 * x:+.0f} %"
+
+    lines = ["# Herd (thesis §9.2.5): per-morphology optimisation and verification", "",
+             f"Sequential approach per model: s-d scan, s-d GE ({settings.get('sd_generations')}"
+             f" generations), motion GE ({settings.get('motion_generations')} generations), "
+             f"population {settings.get('population')}, seed {settings.get('seed')}; "
+             f"{settings.get('gait')} at Fr {settings.get('froude')}. Verification: a fresh "
+             "physics run (MuJoCo) of the best motion with the optimised coefficients, "
+             f"{max(6, settings.get('cycles') or 0)} measured cycles; errors are (measured - "
+             "predicted) / predicted. Fitness: lower is better, 10000 = invalid.", "",
+             "| model | hip (m) | Table 9.1 (m) | mass (kg) | scan scale | s-d best | "
+             "motion best | stands | trots validly | in range | fitness | duty fore | "
+             "duty hind | stride fore | stride hind |",
+             "|" + "---|" * 15]
+    for m in doc["members"]:
+        o, c = m["optimisation"], checks.get(m["name"])
+        if not c:
+            continue
+        e = prediction_errors(c)
+        lines.append(
+            f"| {m['label']} | {m['hip_height']:.3f} | {o['hip_height_predicted']:.3f} | "
+            f"{m['mass']:.0f} | {o['scan_scale']:g} | {o['sd_score']:.1f} | "
+            f"{o['motion_score']:.1f} | {c['stands']} | {c['trots']} | {c['in_range']} | "
+            f"{c['fitness']:.1f} | {pct(e['duty_fore_error'])} | {pct(e['duty_hind_error'])} | "
+            f"{pct(e['stride_fore_error'])} | {pct(e['stride_hind_error'])} |")
+    horses = sum(m["count"] for m in doc["members"])
+    lines += ["", f"{horses} horses of {len(doc['members'])} morphologies in herd.json "
+              f"(the Godot herd scene plays them at Fr {doc['froude']:g})."]
+    text = "\n".join(lines) + "\n"
+    write_text_atomic(out / "report.md", text)
+    return text
+
+
+ROW_SPACING = 1.6  # m between the morphologies' rows (y), as the Godot herd scene lays them out
+HORSE_SPACING = 3.2  # m between horses in a row (x)
+
+
+def write_herd_usd(path: Path, members: list[HerdMember]) -> Path | None:
+    """herd.usda: an assembly with each member's own stage as a payload `count` times, one row per
+    morphology, horses one behind another, reopened and checked (`export.usd.check_usd` on the
+    composed stage). None when a member has no USD stage or this checkout has no exporter."""
+    if not members or any(m.usd is None for m in members):
+        return None
+    from pxr import Gf, Kind, Sdf, Usd, UsdGeom
+
+    from ..export import usd as usd_export
+    from ..fileio import write_bytes_atomic
+    from .herd_manifest import HerdError
+
+    layer = Sdf.Layer.CreateAnonymous(".usda")
+    # the members are payloads (a DCC loads them on demand); nothing is loaded while writing,
+    # as the anonymous layer cannot resolve the relative paths
+    stage = Usd.Stage.Open(layer, Usd.Stage.LoadNone)
+    UsdGeom.SetStageUpAxis(stage, UsdGeom.Tokens.z)
+    UsdGeom.SetStageMetersPerUnit(stage, UsdGeom.LinearUnits.meters)
+    root = UsdGeom.Xform.Define(stage, "/Herd")
+    stage.SetDefaultPrim(root.GetPrim())
+    Usd.ModelAPI(root.GetPrim()).SetKind(Kind.Tokens.assembly)
+    fps, end = None, 0.0
+    for row, m in enumerate(members):
+        member = Usd.Stage.Open(str(path.parent / m.usd))
+        fps = fps or member.GetTimeCodesPerSecond()
+        end = max(end, member.GetEndTimeCode())
+        group = UsdGeom.Xform.Define(stage, f"/Herd/{m.name}")
+        Usd.ModelAPI(group.GetPrim()).SetKind(Kind.Tokens.group)
+        group.GetPrim().SetCustomData({"label": m.label, "hip_height": m.hip_height,
+                                       "mass": m.mass, "sex": m.sex,
+                                       "age_weeks": m.age_weeks if m.age_weeks else 0.0})
+        for k in range(m.count):
+            # typeless: the payload's SkelRoot gives the prim its type
+            prim = stage.DefinePrim(f"/Herd/{m.name}/horse_{k}")
+            prim.GetPayloads().AddPayload(f"./{m.usd}")
+            UsdGeom.Xformable(prim).AddTranslateOp().Set(Gf.Vec3d(-k * HORSE_SPACING,
+                                                (row - (len(members) - 1) / 2) * ROW_SPACING,
+                                                0.0))
+    stage.SetTimeCodesPerSecond(fps or 60.0)
+    stage.SetFramesPerSecond(fps or 60.0)
+    stage.SetStartTimeCode(0.0)
+    stage.SetEndTimeCode(end)
+    layer.documentation = (f"Muybridge herd: {sum(m.count for m in members)} horses of "
+                           f"{len(members)} morphologies (muybridge herd, thesis 9.2.5)")
+    write_bytes_atomic(path, layer.ExportToString().encode("utf-8"))
+    check = usd_export.check_usd(path)
+    if not check.ok:
+        raise HerdError(f"USD check failed: {'; '.join(check.errors)}", file=path)
+    return path

@@ -32,7 +32,7 @@ from ..runinfo import write_run_json
 from ..sim.kd import load_kd
 from .hybrid import PARTS, hybrid_series, interpolate_models, morphology_distance
 from .kd import kd_text
-from .sd import DEFAULT_SCALES, check_model
+from .sd import DEFAULT_SCALES, check_model, prediction_errors
 from .study import (
     StudySettings,
     continuous_grammar,
@@ -46,27 +46,6 @@ from .study import (
 RETARGET_SCALES = tuple(float(f"{x:.3g}") for x in np.geomspace(0.01, 1.5, 24))
 """The hybrids' s-d scan: 1 % to 150 % of the horse's coefficients, log-spaced (the dog needs
 about 3 %, `data/dog/german_shepherd.kd` against the horse's)."""
-
-
-def _errors(check: dict[str, Any]) -> dict[str, float | None]:
-    p = check["predicted"]
-    d, s = check["duty_factor"], check["stride_length"]
-
-    def rel(measured: float, predicted: float) -> float | None:
-        if measured is None or not math.isfinite(measured):
-            return None
-        return (measured - predicted) / predicted
-
-    duty_fore = (d.get("FL", math.nan) + d.get("FR", math.nan)) / 2
-    duty_hind = (d.get("HL", math.nan) + d.get("HR", math.nan)) / 2
-    stride_fore = (s.get("FL", math.nan) + s.get("FR", math.nan)) / 2
-    stride_hind = (s.get("HL", math.nan) + s.get("HR", math.nan)) / 2
-    return {"duty_fore": duty_fore, "duty_hind": duty_hind, "stride_fore": stride_fore,
-            "stride_hind": stride_hind,
-            "duty_fore_error": rel(duty_fore, p["duty_fore"]),
-            "duty_hind_error": rel(duty_hind, p["duty_hind"]),
-            "stride_fore_error": rel(stride_fore, p["stride_length"]),
-            "stride_hind_error": rel(stride_hind, p["stride_length"])}
 
 
 def _row(label: str, t: float | dict[str, float], model: ModelFile, target: ModelFile,
@@ -84,7 +63,7 @@ def _row(label: str, t: float | dict[str, float], model: ModelFile, target: Mode
            "valid": check["trots"], "in_range": check["in_range"], "stands": check["stands"],
            "invalid_reason": check["trot_reason"], "fitness": check["fitness"],
            "search_score": search_score, "kd": str(kd_path), "gait": str(gait_path),
-           **_errors(check), "predicted": check["predicted"]}
+           **prediction_errors(check), "predicted": check["predicted"]}
     return {**row, **(extra or {})}
 
 

@@ -161,3 +161,26 @@ def check_model(skeleton: Skeleton, kd: KdFile | dict, gait: object, sim: SimCon
                       "stride_length": pred.stride_length, "velocity": pred.velocity},
         "errors": run.errors,
     }
+
+
+def prediction_errors(check: dict[str, Any]) -> dict[str, float | None]:
+    """Mean fore/hind duty factors and strides of a `check_model` result and their relative
+    errors (measured - predicted) / predicted against the dynamic-similarity predictions."""
+    p = check["predicted"]
+    d, s = check["duty_factor"], check["stride_length"]
+
+    def rel(measured: float, predicted: float) -> float | None:
+        if measured is None or not math.isfinite(measured):
+            return None
+        return (measured - predicted) / predicted
+
+    duty_fore = (d.get("FL", math.nan) + d.get("FR", math.nan)) / 2
+    duty_hind = (d.get("HL", math.nan) + d.get("HR", math.nan)) / 2
+    stride_fore = (s.get("FL", math.nan) + s.get("FR", math.nan)) / 2
+    stride_hind = (s.get("HL", math.nan) + s.get("HR", math.nan)) / 2
+    return {"duty_fore": duty_fore, "duty_hind": duty_hind, "stride_fore": stride_fore,
+            "stride_hind": stride_hind,
+            "duty_fore_error": rel(duty_fore, p["duty_fore"]),
+            "duty_hind_error": rel(duty_hind, p["duty_hind"]),
+            "stride_fore_error": rel(stride_fore, p["stride_length"]),
+            "stride_hind_error": rel(stride_hind, p["stride_length"])}
