@@ -53,9 +53,7 @@ def export_member(out: Path, name: str, label: str, age_weeks: float | None, sex
     """Write one member's files (module doc) and return its manifest entry."""
     from dataclasses import replace
 
-    from ..export.library import write_library
     from ..fileio import write_text_atomic
-    from ..kgts.build import build_kgts_data
 
     out.mkdir(parents=True, exist_ok=True)
     model_path, kd_path = out / f"{name}.horse", out / f"{name}.kd"
@@ -66,12 +64,7 @@ def export_member(out: Path, name: str, label: str, age_weeks: float | None, sex
     if Path(motion).resolve() != motion_path.resolve():
         shutil.copyfile(motion, motion_path)
     sk = build_skeleton(mf)
-    # the member's own motion plays as it was optimised: the evolved adjusters of
-    # data/gaits/adjusters were fitted to the seed's kinematics, not to this motion
-    data = build_kgts_data(skeleton=sk, model_path=model_path,
-                           motion_files={gait: motion_path}, adjuster_files={gait: None})
-    library = out / f"{name}.gaits.json"
-    write_library(library, data, sk)
+    library = write_member_library(out, name, gait)
     usd_name = None
     if usd:
         usd_name = export_usd(out / f"{name}.usda", sk, motion_path, gait)
@@ -80,6 +73,37 @@ def export_member(out: Path, name: str, label: str, age_weeks: float | None, sex
                       motion=motion_path.name, usd=usd_name, hip_height=sk.hip_height,
                       mass=sk.total_mass, count=count, colour=coat(sex, age_weeks),
                       optimisation=optimisation or {})
+
+
+def _member_data(out: Path, name: str, gait: str) -> tuple[Any, Any]:
+    from ..kgts.build import build_kgts_data
+    from ..model import load_skeleton
+
+    model_path = out / f"{name}.horse"
+    sk = load_skeleton(model_path)
+    # the member's own motion plays as it was optimised: the evolved adjusters of
+    # data/gaits/adjusters were fitted to the seed's kinematics, not to it
+    data = build_kgts_data(skeleton=sk, model_path=model_path,
+                           motion_files={gait: out / f"{name}.{gait}.gait"},
+                           adjuster_files={gait: None})
+    return data, sk
+
+
+def member_library_json(out: Path, name: str, gait: str = "trot") -> dict[str, Any]:
+    """The gait library of member `name` from its files in `out` (NAME.horse, NAME.GAIT.gait)
+    as a JSON document: what `write_member_library` writes."""
+    from ..export.library import library_to_json
+
+    return library_to_json(*_member_data(out, name, gait))
+
+
+def write_member_library(out: Path, name: str, gait: str = "trot") -> Path:
+    """Write NAME.gaits.json beside the member's model and motion."""
+    from ..export.library import write_library
+
+    library = out / f"{name}.gaits.json"
+    write_library(library, *_member_data(out, name, gait))
+    return library
 
 
 def export_usd(path: Path, skeleton: Any, motion: Path, gait: str,
@@ -167,9 +191,11 @@ def run_herd(out: Path, *, ages: list[float], sexes: list[str], settings: Any,
             if p.is_file():
                 p.unlink()
         for m in members:
-            for f in (m.library, m.model, m.kd, m.motion):  # Godot reads no USD
+            for f in (m.model, m.kd, m.motion):  # Godot reads no USD
                 if f:
                     shutil.copyfile(out / f, install / f)
+            # rebuilt there, so that its provenance names the installed files
+            write_member_library(install, m.name, settings.gait)
         shutil.copyfile(out / "herd.json", install / "herd.json")
     return {"out": str(out), "manifest": str(out / "herd.json"), "report": str(out / "report.md"),
             "usd": str(herd_stage) if herd_stage else None,
