@@ -77,4 +77,4 @@ def test_recorded_verification_holds_when_resimulated(herd):
         for limb, d in check["duty_factor"].items():
             assert d == pytest.approx(o["duty_factor"][limb], abs=0.02), (m["name"], limb)
         valid += check["stands"] and check["trots"]
-    assert valid >= 1
+    assert valid == len(herd["members"])  # every morphology stands and trots validly

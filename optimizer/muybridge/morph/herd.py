@@ -134,6 +134,8 @@ def run_herd(out: Path, *, ages: list[float], sexes: list[str], settings: Any,
     """Every (age, sex) model: the VMS model, the s-d scan, the sequential optimisation
     (s-d GE, then motion GE; `morph.study`), a stand/trot check, and its herd files; then
     herd.json. `install`: also copy the herd into that directory (the Godot project's)."""
+    from dataclasses import replace
+
     from ..fileio import write_json_atomic
     from ..model import DEFAULT_MODEL, parse_model_file
     from ..model.allometry import load_growth_table, morph_model
@@ -178,10 +180,11 @@ def run_herd(out: Path, *, ages: list[float], sexes: list[str], settings: Any,
                                          morph.model, kd, Path(seq["gait"]),
                                          gait=settings.gait, count=count, optimisation=opt,
                                          usd=usd))
+    provenance = {"base_model": str(DEFAULT_MODEL.name),
+                  "growth_table": "allometry_thoroughbred.toml (Table 9.1)",
+                  "settings": settings.to_dict()}
     doc = write_herd(out / "herd.json", members, gait=settings.gait, froude=1.8,
-                     provenance={"base_model": str(DEFAULT_MODEL.name),
-                                 "growth_table": "allometry_thoroughbred.toml (Table 9.1)",
-                                 "settings": settings.to_dict()})
+                     provenance=provenance)
     write_json_atomic(out / "checks.json", checks)
     herd_report(out)
     herd_stage = write_herd_usd(out / "herd.usda", members) if usd else None
@@ -196,7 +199,8 @@ def run_herd(out: Path, *, ages: list[float], sexes: list[str], settings: Any,
                     shutil.copyfile(out / f, install / f)
             # rebuilt there, so that its provenance names the installed files
             write_member_library(install, m.name, settings.gait)
-        shutil.copyfile(out / "herd.json", install / "herd.json")
+        write_herd(install / "herd.json", [replace(m, usd=None) for m in members],
+                   gait=settings.gait, froude=1.8, provenance=provenance)
     return {"out": str(out), "manifest": str(out / "herd.json"), "report": str(out / "report.md"),
             "usd": str(herd_stage) if herd_stage else None,
             "members": doc["members"],
