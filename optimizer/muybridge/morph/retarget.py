@@ -26,7 +26,8 @@ from typing import Any
 import numpy as np
 
 from ..fileio import write_json_atomic, write_text_atomic
-from ..model import ModelFile, build_skeleton, parse_model_file
+from ..fitness.physics import WORST_SCORE
+from ..model import ModelFile, ModelFileError, build_skeleton, parse_model_file
 from ..motion.gaitfile import load_gait
 from ..runinfo import write_run_json
 from ..sim.kd import load_kd
@@ -51,11 +52,24 @@ about 3 %, `data/dog/german_shepherd.kd` against the horse's)."""
 def _row(label: str, t: float | dict[str, float], model: ModelFile, target: ModelFile,
          kd_path: str | Path, gait_path: str | Path, settings: StudySettings,
          search_score: float | None, extra: dict[str, Any] | None = None) -> dict[str, Any]:
-    sk = build_skeleton(model)
+    mean_t = float(np.mean(list(t.values()))) if isinstance(t, dict) else t
+    try:
+        sk = build_skeleton(model)
+    except ModelFileError as exc:
+        # a search whose best never built a model (every phenotype scored worst) has nothing
+        # to verify: the row says so
+        row = {"model": label, "t": mean_t, "fractions": t if isinstance(t, dict) else None,
+               "hip_height": None, "mass": None, "morph_distance": None, "valid": False,
+               "in_range": False, "stands": False,
+               "invalid_reason": f"the model does not build: {exc}", "fitness": WORST_SCORE,
+               "search_score": search_score, "kd": str(kd_path), "gait": str(gait_path),
+               "duty_fore": None, "duty_hind": None, "stride_fore": None, "stride_hind": None,
+               "duty_fore_error": None, "duty_hind_error": None, "stride_fore_error": None,
+               "stride_hind_error": None, "predicted": None}
+        return {**row, **(extra or {})}
     verify = settings.sim().with_(cycles=max(settings.cycles, 6))
     check = check_model(sk, load_kd(kd_path), load_gait(gait_path), verify,
                         settings.fitness_weights())
-    mean_t = float(np.mean(list(t.values()))) if isinstance(t, dict) else t
     row = {"model": label, "t": mean_t,
            "fractions": t if isinstance(t, dict) else None,
            "hip_height": sk.hip_height, "mass": sk.total_mass,
@@ -135,23 +149,28 @@ def report(discrete_rec: dict[str, Any] | None, continuous_rec: dict[str, Any] |
     def pct(x: float | None) -> str:
         return "n/a" if x is None or not math.isfinite(x) else f"{100 * x:+.0f} %"
 
+    def num(x: float | None, fmt: str) -> str:
+        return "n/a" if x is None else format(x, fmt)
+
     lines = ["# Interspecies retargeting, horse -> dog (thesis §9.1)", "",
              "Per model: a verification run of its best motion with its coefficients "
              "(fitness: thesis eq 8.9 + deviation, lower is better; 10000 = invalid or a "
              "measure off by 100 % or more). Errors are (measured - predicted) / predicted.", ""]
     header = ("| model | t | hip height (m) | mass (kg) | valid | in range | fitness | "
-              "duty fore | duty hind | stride fore | stride hind | s-d scale |")
+              "duty fore | duty hind | stride fore | stride hind | s-d scale | why invalid |")
     for title, rec in (("Discrete", discrete_rec), ("Continuous", continuous_rec)):
         if not rec:
             continue
-        lines += [f"## {title}", "", header, "|" + "---|" * 12]
+        lines += [f"## {title}", "", header, "|" + "---|" * 13]
         for r in rec["rows"]:
             lines.append(
-                f"| {r['model']} | {r['t']:.2f} | {r['hip_height']:.3f} | {r['mass']:.1f} | "
+                f"| {r['model']} | {r['t']:.2f} | {num(r['hip_height'], '.3f')} | "
+                f"{num(r['mass'], '.1f')} | "
                 f"{r['valid']} | {r['in_range']} | {r['fitness']:.1f} | "
                 f"{pct(r['duty_fore_error'])} | {pct(r['duty_hind_error'])} | "
                 f"{pct(r['stride_fore_error'])} | {pct(r['stride_hind_error'])} | "
-                f"{r.get('scan_scale', '')} |")
+                f"{r.get('scan_scale', '')} | "
+                f"{'' if r['valid'] else (r.get('invalid_reason') or '')[:80]} |")
         lines.append("")
     if continuous_rec:
         f = continuous_rec.get("best_fractions")
