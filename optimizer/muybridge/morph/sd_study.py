@@ -116,7 +116,7 @@ def run_sd_study(out: Path, *, ages: Sequence[float] = (52.0, 26.0),
         info["averaged"] = {"kd": str(mdir / "averaged.kd"), "score": avg_score,
                             "details": avg_details}
         # the best sequential result stands and trots (verification run, more cycles)
-        best = min(info["runs"], key=lambda x: x["seq"]["motion"]["best_score"])
+        best = min(info["runs"], key=lambda x: x["seq"]["best_score"])
         sk = build_skeleton(parse_model_file(model_path))
         verify = settings.sim().with_(cycles=max(settings.cycles, 6))
         info["check"] = check_model(sk, load_kd(best["seq"]["kd"]),
@@ -150,6 +150,9 @@ def summarise(models: dict[str, dict[str, Any]], settings: StudySettings, runs: 
     out: dict[str, Any] = {}
     for label, info in models.items():
         seq_best = [x["seq"]["motion"]["best_score"] for x in info["runs"]]
+        # the approach's result: the motion GE's best, or the base motion with the optimised
+        # coefficients when no variation beat it (`study.sequential`)
+        seq_result = [x["seq"]["best_score"] for x in info["runs"]]
         sd_best = [x["seq"]["sd"]["best_score"] for x in info["runs"]]
         par_best = [x["par"]["parallel"]["best_score"] for x in info["runs"]]
         seq_avg = [x["seq"]["motion"]["history"][-1]["average"] for x in info["runs"]]
@@ -158,10 +161,13 @@ def summarise(models: dict[str, dict[str, Any]], settings: StudySettings, runs: 
             "age_weeks": info["age_weeks"], "sex": info["sex"],
             "scan_best_scale": info["scan"]["best_scale"],
             "sd_best": _stats(sd_best), "sequential_best": _stats(seq_best),
+            "sequential_result": _stats(seq_result),
+            "motion_improved": sum(bool(x["seq"]["motion_improved"]) for x in info["runs"]),
             "parallel_best": _stats(par_best), "sequential_final_average": _stats(seq_avg),
             "parallel_final_average": _stats(par_avg),
             "averaged_coefficients_score": info["averaged"]["score"],
-            "sequential_wins": sum(s < p for s, p in zip(seq_best, par_best, strict=True)),
+            "averaged_coefficients_valid": bool(info["averaged"]["details"].get("valid")),
+            "sequential_wins": sum(s < p for s, p in zip(seq_result, par_best, strict=True)),
             "check": info["check"],
             "evaluations": {"sequential": sum(x["seq"]["sd"]["evaluations"]
                                               + x["seq"]["motion"]["evaluations"]
@@ -186,16 +192,27 @@ def report(models: dict[str, dict[str, Any]], summary: dict[str, Any], settings:
         f"{settings.sd_generations} s-d + {settings.motion_generations} motion generations, "
         f"parallel {settings.parallel_generations}; {settings.gait} at Fr {settings.froude:g}, "
         f"{settings.cycles} measured cycles; scoring `{settings.invalid}`. Lower is better.", "",
-        "| model | age, sex | scan scale | s-d best | sequential best | parallel best | "
-        "seq. wins | averaged coefficients | stands | trots | in range |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
+        "Columns: the scan's best uniform scale; the s-d GE's best (base motion, optimised "
+        "coefficients); the motion GE's best after it; the sequential result (the better of "
+        "the two: the motion GE's population holds variations of the base motion, not the "
+        "motion itself) and in how many runs the motion GE improved on it; the parallel GE's "
+        "best; runs in which the sequential result beat the parallel one; the averaged "
+        "coefficients (mean of the runs' s-d optima) scored with the base motion; a "
+        "verification run (6+ cycles) of the best sequential result. mean ± sd (best).", "",
+        "| model | age, sex | scan scale | s-d best | motion GE best | sequential result "
+        "(improved) | parallel best | seq. wins | averaged coefficients | stands | trots | "
+        "in range |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for label, s in summary.items():
         c = s["check"]
         lines.append(
             f"| {label} | {s['age_weeks']:g} wk {s['sex']} | {s['scan_best_scale']:g} | "
-            f"{_fmt(s['sd_best'])} | {_fmt(s['sequential_best'])} | {_fmt(s['parallel_best'])}"
-            f" | {s['sequential_wins']}/{runs} | {s['averaged_coefficients_score']:.1f} | "
+            f"{_fmt(s['sd_best'])} | {_fmt(s['sequential_best'])} | "
+            f"{_fmt(s['sequential_result'])} ({s['motion_improved']}/{runs}) | "
+            f"{_fmt(s['parallel_best'])} | {s['sequential_wins']}/{runs} | "
+            f"{s['averaged_coefficients_score']:.1f} "
+            f"({'valid' if s['averaged_coefficients_valid'] else 'invalid'}) | "
             f"{c['stands']} | {c['trots']} | {c['in_range']} |")
     lines += ["", "Measured hip heights against Table 9.1:", ""]
     for label, info in models.items():
