@@ -30,7 +30,7 @@ def runs_figure(path: Path, models: Mapping[str, Sequence[Sequence[Mapping[str, 
                 title: str) -> Path:
     """Fig. 9.6: best and average fitness per generation of every run, per model."""
     plt = pyplot()
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True)
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
     for (label, runs), colour in zip(models.items(), _COLOURS, strict=False):
         for k, history in enumerate(runs):
             g = _series(history, "generation")
@@ -52,25 +52,26 @@ def runs_figure(path: Path, models: Mapping[str, Sequence[Sequence[Mapping[str, 
 def mean_figure(path: Path, models: Mapping[str, Sequence[Sequence[Mapping[str, Any]]]],
                 title: str, markers: Mapping[str, float] | None = None,
                 marker_label: str = "averaged coefficients") -> Path:
-    """Fig. 9.7: best and average fitness averaged over the runs, +- one standard deviation;
+    """Fig. 9.7: best and average fitness averaged over the runs, the runs' range shaded;
     `markers` (per model) a horizontal line, e.g. the averaged coefficients' score."""
     plt = pyplot()
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True)
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
     for (label, runs), colour in zip(models.items(), _COLOURS, strict=False):
         for ax, key in zip(axes, ("best", "average"), strict=True):
             data = _stack(runs, key)
             g = np.arange(data.shape[1])
-            mean, sd = np.nanmean(data, axis=0), np.nanstd(data, axis=0)
+            mean = np.nanmean(data, axis=0)
             ax.plot(g, mean, color=colour, lw=1.6, label=f"{label} (mean of {len(runs)})")
-            ax.fill_between(g, np.maximum(mean - sd, 1e-3), mean + sd, color=colour,
-                            alpha=0.15)
+            # the runs' range, not +- sd: mean - sd goes below zero on a log axis
+            ax.fill_between(g, np.nanmin(data, axis=0), np.nanmax(data, axis=0),
+                            color=colour, alpha=0.15)
             if markers and label in markers and key == "best":
                 ax.axhline(markers[label], color=colour, ls="--", lw=1,
                            label=f"{label}: {marker_label}")
     for ax, what in zip(axes, ("best", "average"), strict=True):
         ax.set_yscale("log")
         ax.set_xlabel("generation")
-        ax.set_title(f"{what} fitness, averaged over runs (+- 1 sd)")
+        ax.set_title(f"{what} fitness, mean over runs (range shaded)")
         ax.grid(alpha=0.3, which="both")
         ax.legend(fontsize=8)
     axes[0].set_ylabel("fitness (lower is better)")
@@ -83,7 +84,7 @@ def comparison_figure(path: Path, curves: Mapping[str, Sequence[Sequence[Mapping
     """Fig. 9.8: mean best and average per generation of several approaches (e.g.
     "model I sequential", "model I parallel"), one line style per approach."""
     plt = pyplot()
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), sharey=True)
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
     for i, (label, runs) in enumerate(curves.items()):
         colour = _COLOURS[(i // 2) % len(_COLOURS)]
         style = "-" if i % 2 == 0 else "--"
