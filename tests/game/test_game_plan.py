@@ -134,7 +134,8 @@ def test_hooves_on_screen_are_where_the_reference_kinematics_puts_them(godot, tm
     game = [json.loads(x) for x in out.read_text().splitlines()[1:]]
     ref = [json.loads(x) for x in trace.read_text().splitlines()]
     n = min(len(game), len(ref))
-    assert n > 1000 and abs(len(game) - len(ref)) <= 1
+    # the Table 10.2 plan lasts ~15 s with the evolved library: a cut-short run fails here
+    assert n > 10 * 60 and abs(len(game) - len(ref)) <= 1
     sk = load_skeleton(DEFAULT_MODEL)
     kin = Kinematics(sk)
     q = slot_values_to_q(np.array([[r["angles"][s] for s in SLOTS] for r in ref[:n]]), sk)
