@@ -4,36 +4,23 @@
 use godot::prelude::*;
 use muybridge_core::herd::Herd;
 
-use crate::convert::gs;
+use crate::last_error::{LastError, EMPTY_LIBRARY};
 use crate::library::KgtsLibrary;
 
 #[derive(GodotClass)]
 #[class(base = RefCounted, init)]
 pub struct KgtsHerd {
     herd: Option<Herd>,
-    last_error: GString,
+    errors: LastError,
 }
 
 impl KgtsHerd {
     fn result(&mut self, r: Result<(), String>) -> bool {
-        match r {
-            Ok(()) => {
-                self.last_error = GString::new();
-                true
-            }
-            Err(e) => {
-                self.last_error = gs(&e);
-                false
-            }
-        }
+        self.errors.record(r)
     }
 
     fn with(&mut self, f: impl FnOnce(&mut Herd) -> Result<(), String>) -> bool {
-        let r = match &mut self.herd {
-            Some(h) => f(h),
-            None => Err("no library loaded: call load_library() or set_library() first".into()),
-        };
-        self.result(r)
+        self.errors.with(self.herd.as_mut(), f)
     }
 
     fn per_horse(&self, f: impl Fn(&muybridge_core::kgts::Frame) -> f64) -> PackedFloat64Array {
@@ -66,13 +53,13 @@ impl KgtsHerd {
                 self.herd = Some(Herd::new(lib));
                 self.result(Ok(()))
             }
-            None => self.result(Err("the KgtsLibrary has no library loaded".into())),
+            None => self.result(Err(EMPTY_LIBRARY.into())),
         }
     }
 
     #[func]
     fn last_error(&self) -> GString {
-        self.last_error.clone()
+        self.errors.get()
     }
 
     #[func]
@@ -195,20 +182,18 @@ impl KgtsHerd {
     #[func]
     fn get_bone_world_buffer(&mut self, bone: i64) -> PackedFloat32Array {
         let mut out = PackedFloat32Array::new();
-        let Some(h) = &mut self.herd else {
-            self.last_error = "no library loaded".into();
-            return out;
-        };
-        if bone < 0 || bone as usize >= h.rig().bones() {
-            self.last_error = gs(format!(
-                "no bone {bone} (the skeleton has {})",
-                h.rig().bones()
-            ));
-            return out;
-        }
-        out.resize(h.len() * 12);
-        h.bone_world_buffer(bone as usize, out.as_mut_slice());
-        self.last_error = GString::new();
+        // on failure `out` stays empty and last_error() says why
+        self.errors.with(self.herd.as_mut(), |h| {
+            if bone < 0 || bone as usize >= h.rig().bones() {
+                return Err(format!(
+                    "no bone {bone} (the skeleton has {})",
+                    h.rig().bones()
+                ));
+            }
+            out.resize(h.len() * 12);
+            h.bone_world_buffer(bone as usize, out.as_mut_slice());
+            Ok(())
+        });
         out
     }
 }

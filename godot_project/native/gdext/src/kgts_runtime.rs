@@ -6,7 +6,8 @@ use muybridge_core::library::LIMBS;
 use muybridge_core::runtime::Runtime;
 use serde_json::Value;
 
-use crate::convert::{floats, fs_path, gs, json_to_variant, quat, strings, vec3};
+use crate::convert::{floats, fs_path, json_to_variant, quat, strings, vec3};
+use crate::last_error::{LastError, EMPTY_LIBRARY, NO_LIBRARY};
 use crate::library::KgtsLibrary;
 
 #[derive(GodotClass)]
@@ -14,30 +15,17 @@ use crate::library::KgtsLibrary;
 pub struct KgtsRuntime {
     rt: Option<Runtime>,
     library: Option<Gd<KgtsLibrary>>,
-    last_error: GString,
+    errors: LastError,
 }
 
 impl KgtsRuntime {
     fn result(&mut self, r: Result<(), String>) -> bool {
-        match r {
-            Ok(()) => {
-                self.last_error = GString::new();
-                true
-            }
-            Err(e) => {
-                self.last_error = gs(&e);
-                false
-            }
-        }
+        self.errors.record(r)
     }
 
     /// Runs `f` on the runtime, or fails with "no library".
     fn with(&mut self, f: impl FnOnce(&mut Runtime) -> Result<(), String>) -> bool {
-        let r = match &mut self.rt {
-            Some(rt) => f(rt),
-            None => Err("no library loaded: call load_library() or set_library() first".into()),
-        };
-        self.result(r)
+        self.errors.with(self.rt.as_mut(), f)
     }
 
     fn frame_f64(&self, f: impl Fn(&muybridge_core::kgts::Frame) -> f64) -> f64 {
@@ -106,7 +94,7 @@ impl KgtsRuntime {
                 self.rt = Some(Runtime::new(lib));
                 self.result(Ok(()))
             }
-            None => self.result(Err("the KgtsLibrary has no library loaded".into())),
+            None => self.result(Err(EMPTY_LIBRARY.into())),
         }
     }
 
@@ -117,7 +105,7 @@ impl KgtsRuntime {
 
     #[func]
     fn last_error(&self) -> GString {
-        self.last_error.clone()
+        self.errors.get()
     }
 
     #[func]
@@ -257,7 +245,7 @@ impl KgtsRuntime {
         let g = match rt.gait_index(&gait.to_string()) {
             Ok(g) => g,
             Err(e) => {
-                self.last_error = gs(&e);
+                self.errors.record(Err(e));
                 return 0.0;
             }
         };
@@ -536,7 +524,7 @@ impl KgtsRuntime {
             return self.result(Err("skeleton is null".into()));
         };
         let Some(rt) = &self.rt else {
-            return self.result(Err("no library loaded".into()));
+            return self.result(Err(NO_LIBRARY.into()));
         };
         let rotations = rt.bone_rotations_godot();
         let root = vec3(rt.root_position_godot());
@@ -564,7 +552,7 @@ impl KgtsRuntime {
     fn apply_to_nodes(&mut self, nodes: VarArray) -> bool {
         let transforms = self.get_bone_transforms();
         if transforms.len() == 0 {
-            return self.result(Err("no library loaded".into()));
+            return self.result(Err(NO_LIBRARY.into()));
         }
         if nodes.len() > transforms.len() {
             return self.result(Err(format!(

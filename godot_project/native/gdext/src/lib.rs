@@ -7,6 +7,7 @@ use godot::prelude::*;
 mod convert;
 mod kgts_herd;
 mod kgts_runtime;
+mod last_error;
 mod library;
 mod runtime;
 
