@@ -122,17 +122,22 @@ impl Runtime {
     /// A new run at t = 0 (runtime doc §7's initial state).
     pub fn start(&mut self, froude: f64, gait: Option<&str>) -> Result<(), String> {
         let g = gait.map(|g| self.gait_index(g)).transpose()?;
-        let mut k = Kgts::new(
+        let k = Kgts::new(
             self.lib.clone(),
             self.settings.clone(),
             froude,
             g,
             self.cache.clone(),
         )?;
+        self.begin(k);
+        Ok(())
+    }
+
+    /// Makes `k` the current run, with this runtime's curve evaluation.
+    fn begin(&mut self, mut k: Kgts) {
         k.set_exact(self.exact);
         self.kgts = Some(k);
         self.refresh();
-        Ok(())
     }
 
     pub fn is_started(&self) -> bool {
@@ -244,15 +249,13 @@ impl Runtime {
             .plan
             .clone()
             .ok_or("no plan: call load_plan() or set_plan() first")?;
-        let mut k = Kgts::with_plan(
+        let k = Kgts::with_plan(
             self.lib.clone(),
             self.settings.clone(),
             plan,
             self.cache.clone(),
         )?;
-        k.set_exact(self.exact);
-        self.kgts = Some(k);
-        self.refresh();
+        self.begin(k);
         Ok(())
     }
 
