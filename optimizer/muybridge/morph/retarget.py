@@ -145,7 +145,8 @@ def continuous(out: Path, source: ModelFile, target: ModelFile, base_gait: str |
     return record
 
 
-def report(discrete_rec: dict[str, Any] | None, continuous_rec: dict[str, Any] | None) -> str:
+def report(discrete_rec: dict[str, Any] | None, continuous_rec: dict[str, Any] | None,
+           settings: StudySettings | None = None) -> str:
     def pct(x: float | None) -> str:
         return "n/a" if x is None or not math.isfinite(x) else f"{100 * x:+.0f} %"
 
@@ -156,6 +157,14 @@ def report(discrete_rec: dict[str, Any] | None, continuous_rec: dict[str, Any] |
              "Per model: a verification run of its best motion with its coefficients "
              "(fitness: thesis eq 8.9 + deviation, lower is better; 10000 = invalid or a "
              "measure off by 100 % or more). Errors are (measured - predicted) / predicted.", ""]
+    if settings is not None:
+        gens = [f"motion GE {settings.motion_generations} generations per model"]
+        if continuous_rec:
+            gens.append(f"continuous GE {continuous_rec['generations']} generations")
+        lines += [f"GE population {settings.population}, {', '.join(gens)}, seed "
+                  f"{settings.seed}; {settings.gait} at Fr {settings.froude:g}, "
+                  f"{settings.cycles} measured cycles in the search, "
+                  f"{max(settings.cycles, 6)} in the verification.", ""]
     header = ("| model | t | hip height (m) | mass (kg) | valid | in range | fitness | "
               "duty fore | duty hind | stride fore | stride hind | s-d scale | why invalid |")
     for title, rec in (("Discrete", discrete_rec), ("Continuous", continuous_rec)):
@@ -200,7 +209,7 @@ def run_retarget(out: Path, *, source_path: str | Path, target_path: str | Path,
         cont = continuous(out / "continuous", source, target, base_gait, settings,
                           generations=continuous_generations or settings.motion_generations,
                           morph_weight=morph_weight, progress=progress)
-    text = report(disc, cont)
+    text = report(disc, cont, settings)
     write_text_atomic(out / "report.md", text)
     return {"out": str(out), "discrete": disc, "continuous": cont, "report": text}
 
