@@ -117,3 +117,25 @@ def test_structures_must_match(horse):
         interpolate_models(horse, other, 0.5)
     with pytest.raises(HybridError, match=r"\[0, 1\]"):
         interpolate_models(horse, horse, part_fractions={"fore": math.nan})
+
+
+def test_a_retarget_row_for_a_model_that_does_not_build_is_invalid(tmp_path):
+    """Continuous retargeting can end with part fractions no skeleton fits (the horse's
+    fore limb cannot reach a dog's thorax): its report row says so instead of crashing."""
+    from muybridge import DATA_DIR
+    from muybridge.fitness.physics import WORST_SCORE
+    from muybridge.model import DEFAULT_MODEL, parse_model_file
+    from muybridge.morph.hybrid import interpolate_models
+    from muybridge.morph.retarget import _row, report
+    from muybridge.morph.study import StudySettings
+
+    horse = parse_model_file(DEFAULT_MODEL)
+    dog = parse_model_file(DATA_DIR / "dog" / "german_shepherd.horse")
+    bad = interpolate_models(horse, dog, part_fractions={"body": 1.0, "fore": 0.0, "hind": 0.0})
+    row = _row("continuous best", {"body": 1.0, "fore": 0.0, "hind": 0.0}, bad, dog,
+               "unused.kd", "unused.gait", StudySettings(), 123.0)
+    assert row["valid"] is False and row["fitness"] == WORST_SCORE
+    assert "does not build" in row["invalid_reason"] and "FORELIMB" in row["invalid_reason"]
+    text = report(None, {"rows": [row], "best_fractions": [1.0, 0.0, 0.0],
+                         "reached_target": False, "generations": 1})
+    assert "| continuous best | 0.33 | n/a | n/a | False | False | 10000.0 |" in text
