@@ -22,6 +22,10 @@ COMMAND_MODULES: list[str] = [
     "optimise",
     "experiment",
     "demo",
+    "morph",
+    "sd",
+    "herd",
+    "retarget",
 ]
 
 
