@@ -128,3 +128,13 @@ extensions = []
     assert rows["plain"]["runs"] == 1 and rows["plain"]["pending_runs"] == 2
     assert "Partial report" in (out / "report.md").read_text()
     assert not list((out / "runs").glob("*-s3"))
+
+
+def test_summaries_name_repository_paths_relative_to_its_root():
+    from muybridge import REPO_ROOT
+    from muybridge.experiments.suite import _repo_relative
+
+    got = _repo_relative({"source": f"{REPO_ROOT}/data/x.toml", "runs": [f"{REPO_ROOT}/r/1"],
+                          "other": "/tmp/elsewhere", "n": 3, "prefix": f"{REPO_ROOT}x/y"})
+    assert got == {"source": "data/x.toml", "runs": ["r/1"], "other": "/tmp/elsewhere", "n": 3,
+                   "prefix": f"{REPO_ROOT}x/y"}

@@ -485,9 +485,21 @@ def summarise(exp: Experiment, out: Path, variants: Sequence[Variant],
     }
     if exp.traversal is not None:
         summary["traversal"] = traverse(exp, out, variants, runs)
-    write_json_atomic(out / "summary.json", summary)
+    # committed summaries must not name the machine they were made on
+    write_json_atomic(out / "summary.json", _repo_relative(summary))
     write_text_atomic(out / "report.md", report(exp, summary, out))
     return summary
+
+
+def _repo_relative(value: Any) -> Any:
+    """`value` with every absolute path inside the repository made relative to its root."""
+    if isinstance(value, dict):
+        return {k: _repo_relative(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_repo_relative(v) for v in value]
+    if isinstance(value, str) and value.startswith(f"{REPO_ROOT}/"):
+        return value[len(str(REPO_ROOT)) + 1:]
+    return value
 
 
 # ---- terrain traversal (§8.4) -------------------------------------------------------------
