@@ -77,13 +77,7 @@ class FitnessSpec:
 
 def survival_fraction(ev: Evaluation) -> float:
     """Fraction of the simulated time before the run first crossed a validity limit."""
-    m = ev.measurements
-    times = [t for t in m.first_tilt_time.values() if t is not None]
-    if m.explosion_time is not None:
-        times.append(m.explosion_time)
-    if not times or m.sim_seconds <= 0:
-        return 1.0
-    return max(0.0, min(1.0, min(times) / m.sim_seconds))
+    return ev.measurements.survival
 
 
 def graded_score(ev: Evaluation) -> float:

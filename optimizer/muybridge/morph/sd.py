@@ -59,12 +59,7 @@ def scales_for(skeleton: Skeleton, scales: Sequence[float] = DEFAULT_SCALES) -> 
 
 def survival(m: Any) -> float:
     """Fraction of the simulated time before the run first crossed a validity limit."""
-    times = [t for t in m.first_tilt_time.values() if t is not None]
-    if m.explosion_time is not None:
-        times.append(m.explosion_time)
-    if not times or m.sim_seconds <= 0:
-        return 1.0
-    return max(0.0, min(1.0, min(times) / m.sim_seconds))
+    return m.survival
 
 
 @dataclass

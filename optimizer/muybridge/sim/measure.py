@@ -89,6 +89,17 @@ class Measurements:
     def healthy(self) -> bool:
         return not self.exploded and not self.nonfinite_targets
 
+    @property
+    def survival(self) -> float:
+        """Fraction of the simulated time before the run first crossed a validity limit
+        (what the graded invalid scores rank by)."""
+        times = [t for t in self.first_tilt_time.values() if t is not None]
+        if self.explosion_time is not None:
+            times.append(self.explosion_time)
+        if not times or self.sim_seconds <= 0:
+            return 1.0
+        return max(0.0, min(1.0, min(times) / self.sim_seconds))
+
     def to_dict(self) -> dict:
         return _finite(asdict(self))
 
