@@ -57,6 +57,7 @@ from .. import DATA_DIR, GRAMMAR_DIR, REPO_ROOT
 from ..errors import ConfigError
 from ..ge import EngineConfig
 from ..motion.bones import SYM_CURVES
+from ..named_files import find_named, names_in
 
 EXPERIMENT_DIR = DATA_DIR / "experiments"
 
@@ -132,8 +133,8 @@ def resolve_grammar(name: str, source: str | None = None) -> Path:
     p = resolve_path(name, source)
     if p.is_file():
         return p
-    known = ", ".join(sorted(f.stem for f in GRAMMAR_DIR.glob("*.bnf")))
-    raise ConfigError(f"no grammar {name!r}", file=source, hint=f"grammars/: {known}")
+    raise ConfigError(f"no grammar {name!r}", file=source,
+                      hint=f"grammars/: {names_in(GRAMMAR_DIR, '.bnf')}")
 
 
 def _line_of(text: str, key: str, section: str | None = None) -> int | None:
@@ -167,14 +168,11 @@ def load_toml(path: str | Path) -> tuple[dict[str, Any], str]:
 
 
 def resolve_config(name_or_path: str | Path) -> Path:
-    p = Path(name_or_path)
-    if p.is_file():
-        return p
-    for cand in (EXPERIMENT_DIR / f"{name_or_path}.toml", EXPERIMENT_DIR / str(name_or_path)):
-        if cand.is_file():
-            return cand
-    known = ", ".join(sorted(f.stem for f in EXPERIMENT_DIR.glob("*.toml")))
-    raise ConfigError(f"no config {str(name_or_path)!r}", hint=f"data/experiments/: {known}")
+    found = find_named(name_or_path, EXPERIMENT_DIR, ".toml")
+    if found is None:
+        raise ConfigError(f"no config {str(name_or_path)!r}",
+                          hint=f"data/experiments/: {names_in(EXPERIMENT_DIR, '.toml')}")
+    return found
 
 
 def load_config(path: str | Path) -> OptimiseConfig:

@@ -29,6 +29,7 @@ import numpy as np
 
 from .. import DATA_DIR
 from ..errors import MuybridgeError
+from ..named_files import find_named, names_in
 
 TERRAIN_DIR = DATA_DIR / "terrain"
 START_CLEARANCE = 2.0  # m either side of the start where the ground must be z = 0
@@ -69,14 +70,11 @@ class Terrain:
 
 def resolve_terrain(name_or_path: str | Path) -> Path:
     """A terrain argument: a file path, or a name in data/terrain/ (with or without .toml)."""
-    p = Path(name_or_path)
-    if p.is_file():
-        return p
-    for cand in (TERRAIN_DIR / f"{name_or_path}.toml", TERRAIN_DIR / str(name_or_path)):
-        if cand.is_file():
-            return cand
-    known = ", ".join(sorted(f.stem for f in TERRAIN_DIR.glob("*.toml")))
-    raise TerrainError(f"no terrain {str(name_or_path)!r}", hint=f"known terrains: {known}")
+    found = find_named(name_or_path, TERRAIN_DIR, ".toml")
+    if found is None:
+        raise TerrainError(f"no terrain {str(name_or_path)!r}",
+                           hint=f"known terrains: {names_in(TERRAIN_DIR, '.toml')}")
+    return found
 
 
 def load_terrain(name_or_path: str | Path) -> Terrain:
