@@ -38,7 +38,7 @@ def test_thesis_defaults_when_ge_is_silent(tmp_path):
             c.ge.max_wraps, c.ge.max_init_depth) == (75, 50, 7, 3, 3, 10)
     assert (c.ge.crossover_probability, c.ge.mutation_probability) == (0.9, 0.02)
     assert c.weights == {"stride": 1.0, "duty": 1.0, "energy": 1.0, "distance": 0.0,
-                         "deviation": 0.0}
+                         "deviation": 0.0, "band": 0.0, "band_width": 0.15}
     assert c.invalid == "thesis" and c.verify_cycles == 10 and c.tolerance == 0.15
 
 
@@ -55,6 +55,10 @@ def test_thesis_defaults_when_ge_is_silent(tmp_path):
     ('[optimise]\nname = "x"\n\ngrammar = "concatenating"\n[ge]\npopulation_size = 1\n', 6,
      "population_size"),
     ('[optimise]\nname = "x"\ngrammar = "concatenating"\n[optimize]\n', 4, "unknown section"),
+    ('[optimise]\nname = "x"\ngrammar = "concatenating"\n[verify]\ncandidates = 0\n', 5,
+     "candidates"),
+    ('[optimise]\nname = "x"\ngrammar = "concatenating"\n[fitness]\nband_width = 1.5\n', 5,
+     "band_width"),
 ])
 def test_bad_configs_name_file_and_line(tmp_path, body, line, message):
     p = tmp_path / "bad.toml"

@@ -14,9 +14,9 @@ import numpy as np
 import pytest
 from helpers import comparable, tiny_config
 
-from muybridge.experiments.config import load_config
+from muybridge.experiments.config import load_config, parse_config
 from muybridge.experiments.phenotype import phenotype_motion
-from muybridge.experiments.runner import optimise
+from muybridge.experiments.runner import optimise, selection_candidates
 from muybridge.ge import load_checkpoint
 from muybridge.motion.gaitfile import read_gait_blocks
 from muybridge.sim.control import predict_gait
@@ -77,6 +77,61 @@ def test_verification_against_independent_predictions(tiny_run):
     assert not seed["valid"] and seed["thesis_score"] == 10000
     # the seed is in the grammar's language, so the best can be no worse
     assert v["seed_score"]["score"] >= summary["best"]["score"]
+
+
+def test_selection_keeps_the_best_passing_candidate_over_the_verification(tmp_path):
+    cfg = load_config(tiny_config(tmp_path / "c.toml", population=8, seed=4,
+                                  extra="candidates = 4"))
+    summary = optimise(cfg, tmp_path / "run", progress=False)
+    v = json.loads((tmp_path / "run" / "verify.json").read_text())
+    sel = v["selection"]
+    assert 2 <= len(sel) <= 4 and sum(c["selected"] for c in sel) == 1
+    assert sel[0]["evolution_score"] == summary["best"]["score"]
+    assert [c["evolution_score"] for c in sel] == sorted(c["evolution_score"] for c in sel)
+    passing = [c for c in sel if c["check"]["passes"]]
+    graded = [c["check"]["graded_score"] for c in (passing or sel)]
+    kept = next(c for c in sel if c["selected"])
+    assert kept["check"]["passes"] == bool(passing)
+    assert kept["check"]["graded_score"] == min(graded)
+    assert summary["selected"]["rank"] == kept["rank"]
+    assert summary["selected"]["score"] == kept["evolution_score"]
+    assert (tmp_path / "run" / "best.phenotype").read_text().strip() == \
+        summary["selected"]["phenotype"]
+    assert {**v["checks"]["best"], "name": None} == {**kept["check"], "name": None}
+
+
+def test_seed_in_population_puts_the_unmodified_seed_in_generation_0(tmp_path):
+    from muybridge.experiments.grammars import build_grammar, seed_phenotype
+    from muybridge.ge.mapper import Mapper
+
+    cfg = load_config(tiny_config(tmp_path / "c.toml", population=6, seed=4))
+    data = cfg.to_dict()
+    data["optimise"]["seed_in_population"] = True
+    seeded = parse_config(data, source=cfg.source)
+    optimise(seeded, tmp_path / "run", progress=False, stop_after=0)
+    state = load_checkpoint(tmp_path / "run" / "checkpoint.json")
+    mapper = Mapper(build_grammar(seeded))
+    phenotypes = [mapper.map(ind["genome"]).phenotype for ind in state["population"]]
+    assert phenotypes[-1] == seed_phenotype(seeded)
+    assert phenotypes[-1].startswith("WARP 0 0\n") and "<" not in phenotypes[-1]
+    # the rest of generation 0 is what the seed alone gives
+    optimise(cfg, tmp_path / "plain", progress=False, stop_after=0)
+    plain = load_checkpoint(tmp_path / "plain" / "checkpoint.json")["population"]
+    assert [i["genome"] for i in plain[:-1]] == [i["genome"] for i in state["population"][:-1]]
+
+
+def test_selection_candidates_are_distinct_valid_and_best_first():
+    from muybridge.ge.engine import Individual
+
+    def ind(p, score, valid=True):
+        return Individual([1], p, valid, 1, 0, 1, score)
+
+    pop = [ind("c", 3.0), ind("a", 1.0), ind("b", 2.0), ind("a", 1.0), ind(None, 9.0, False),
+           ind("d", 2.0)]
+    got = selection_candidates(pop[1], pop, 4)
+    assert [c.phenotype for c in got] == ["a", "b", "d", "c"]
+    assert [c.phenotype for c in selection_candidates(pop[1], pop, 1)] == ["a"]
+    assert len(selection_candidates(pop[1], pop, 10)) == 4
 
 
 def _cli(*args: str, **kw) -> subprocess.Popen:

@@ -67,6 +67,20 @@ def test_full_score_by_hand():
     assert s.valid and s.fitness == pytest.approx(sum(s.components.values()))
 
 
+def test_band_costs_only_the_error_beyond_its_width():
+    # stride fore 2.7 vs 3.0 (-10 %), hind 3.3 (+10 %); duty fore exact, hind 0.40 exact
+    m = measured()
+    inside = score(m, PRED, MASS, FitnessWeights(band=100, band_width=0.12))
+    assert inside.components["band"] == 0.0
+    assert inside.fitness == pytest.approx(score(m, PRED, MASS).fitness)
+    narrow = score(m, PRED, MASS, FitnessWeights(band=100, band_width=0.08))
+    # each stride 1 point (10 %) against a 0.8-point band: 100 x 2 x 0.2^2
+    assert narrow.components["band"] == pytest.approx(100 * 2 * 0.2 ** 2)
+    assert narrow.fitness == pytest.approx(inside.fitness + 8.0)
+    with pytest.raises(ValueError, match="band_width"):
+        FitnessWeights(band_width=0)
+
+
 def test_double_the_prediction_is_the_worst_score():
     # hind duty 0.8 = double 0.4: at the edge of eq 8.2's 0-10 range -> worst
     s = score(measured(duty=(0.5, 0.5, 0.8, 0.8)), PRED, MASS)

@@ -80,6 +80,12 @@ def describe(summary: dict) -> str:
         + (f" (thesis score {d['thesis_score']:.3f})" if d.get("thesis_score") is not None
            and d["thesis_score"] != best["score"] else ""),
     ]
+    sel = summary.get("selected")
+    if sel and sel["candidates"] > 1:
+        which = ("the evolution's best" if sel["rank"] == 0 else
+                 f"candidate #{sel['rank'] + 1} (score {sel['score']:.3f})")
+        lines.append(f"  kept {which} of the final population's {sel['candidates']} best, "
+                     f"by its score over the verification length")
     v = summary.get("verify")
     if v:
         pred = v["predicted"]

@@ -9,6 +9,7 @@ A config file (examples in `data/experiments/`)::
     seed_gait = "data/seed/trot.gait"   # seed curves (repo-relative, config-relative or absolute)
     grammar = "concatenating"           # template in grammars/ (or a path)
     extensions = ["stance_warp"]        # grammar fragments put before it (grammars/NAME.bnf)
+    seed_in_population = false          # the unmodified seed motion is one of generation 0
 
     [grammar]                           # values for the template (Grammar Writer, §9.1.1)
     low_amp_max = 20
@@ -27,11 +28,15 @@ A config file (examples in `data/experiments/`)::
     duty = 1.0
     energy = 1.0
     distance = 0.0
+    band = 0.0                          # an extension: errors beyond band_width (default:
+                                        # [verify] tolerance) cost extra (fitness/physics.py)
     invalid = "graded"                  # or "thesis" (see muybridge.experiments.fitness)
 
     [verify]                            # the best is re-simulated for longer at the end
     cycles = 10
     tolerance = 0.15                    # dynamic-similarity bar on duty factors and strides
+    candidates = 1                      # re-simulate the K best of the final population and
+                                        # keep the best-scoring one that passes (runner.py)
 
     [[schedule]]                        # optional epochs (Tables 8.3 / 8.4)
     first = 0
@@ -63,11 +68,12 @@ EXPERIMENT_DIR = DATA_DIR / "experiments"
 
 _SECTIONS = ("optimise", "grammar", "ge", "sim", "fitness", "verify", "schedule")
 _OPTIMISE_KEYS = {"name", "description", "gait", "froude", "seed_gait", "grammar", "extensions",
-                  "symmetry", "thesis"}
+                  "symmetry", "thesis", "seed_in_population"}
 _SIM_KEYS = {"cycles", "warmup_cycles", "ramp_cycles", "lock_time", "backend", "threads",
              "chunk", "terrain", "timestep"}
-_FITNESS_KEYS = {"stride", "duty", "energy", "distance", "deviation", "invalid"}
-_VERIFY_KEYS = {"cycles", "tolerance", "warmup_cycles"}
+_FITNESS_KEYS = {"stride", "duty", "energy", "distance", "deviation", "band", "band_width",
+                 "invalid"}
+_VERIFY_KEYS = {"cycles", "tolerance", "warmup_cycles", "candidates"}
 _EPOCH_KEYS = {"first", "last", "weights", "free"}
 
 
@@ -88,6 +94,7 @@ class OptimiseConfig:
     froude: float
     grammar: str
     seed_gait: str | None
+    seed_in_population: bool
     extensions: list[str]
     symmetry: str
     grammar_values: dict[str, Any]
@@ -99,6 +106,7 @@ class OptimiseConfig:
     verify_cycles: int
     verify_warmup: int
     tolerance: float
+    verify_candidates: int
     schedule: list[EpochConfig]
     description: str = ""
     thesis: str = ""
@@ -222,6 +230,13 @@ def parse_config(data: Mapping[str, Any], *, source: str | None = None,
     froude = opt.get("froude", 1.0)
     if isinstance(froude, bool) or not isinstance(froude, int | float) or not 0 < froude <= 4.5:
         raise fail("`froude` must be a number in (0, 4.5]", "froude", "optimise")
+    seed_in_population = opt.get("seed_in_population", False)
+    if not isinstance(seed_in_population, bool):
+        raise fail("`seed_in_population` must be true or false", "seed_in_population",
+                   "optimise")
+    if seed_in_population and not opt.get("seed_gait"):
+        raise fail("`seed_in_population` needs a `seed_gait`", "seed_in_population",
+                   "optimise")
     symmetry = opt.get("symmetry", "SYM")
     if symmetry != "SYM":
         raise fail("only SYM motion (12 curves) is supported by the motion grammars",
@@ -258,7 +273,8 @@ def parse_config(data: Mapping[str, Any], *, source: str | None = None,
     if invalid not in ("thesis", "graded"):
         raise fail("[fitness] `invalid` must be \"thesis\" or \"graded\"", "invalid",
                    "fitness")
-    weights = {"stride": 1.0, "duty": 1.0, "energy": 1.0, "distance": 0.0, "deviation": 0.0}
+    weights = {"stride": 1.0, "duty": 1.0, "energy": 1.0, "distance": 0.0, "deviation": 0.0,
+               "band": 0.0}
     for k, v in fit.items():
         if isinstance(v, bool) or not isinstance(v, int | float) or v < 0:
             raise fail(f"[fitness] weight `{k}` must be a number >= 0", k, "fitness")
@@ -269,6 +285,12 @@ def parse_config(data: Mapping[str, Any], *, source: str | None = None,
     tolerance = float(ver.get("tolerance", 0.15))
     if not 0 < tolerance < 1:
         raise fail("[verify] `tolerance` must lie in (0, 1)", "tolerance", "verify")
+    weights.setdefault("band_width", tolerance)
+    if not 0 < weights["band_width"] < 1:
+        raise fail("[fitness] `band_width` must lie in (0, 1)", "band_width", "fitness")
+    candidates = ver.get("candidates", 1)
+    if isinstance(candidates, bool) or not isinstance(candidates, int) or candidates < 1:
+        raise fail("[verify] `candidates` must be an integer >= 1", "candidates", "verify")
 
     epochs = []
     raw_schedule = data.get("schedule", [])
@@ -292,11 +314,13 @@ def parse_config(data: Mapping[str, Any], *, source: str | None = None,
 
     return OptimiseConfig(
         name=opt["name"], gait=str(opt.get("gait", "trot")), froude=float(froude),
-        grammar=opt["grammar"], seed_gait=opt.get("seed_gait"), extensions=list(extensions),
+        grammar=opt["grammar"], seed_gait=opt.get("seed_gait"),
+        seed_in_population=seed_in_population, extensions=list(extensions),
         symmetry=symmetry, grammar_values=grammar_values, free=free, ge=ge, sim=sim,
         weights=weights, invalid=invalid, verify_cycles=int(ver.get("cycles", 10)),
         verify_warmup=int(ver.get("warmup_cycles", sim.get("warmup_cycles", 2))),
-        tolerance=tolerance, schedule=epochs, description=str(opt.get("description", "")),
+        tolerance=tolerance, verify_candidates=candidates, schedule=epochs,
+        description=str(opt.get("description", "")),
         thesis=str(opt.get("thesis", "")), source=source, data=copy.deepcopy(dict(data)))
 
 

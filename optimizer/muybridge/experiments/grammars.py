@@ -107,3 +107,18 @@ def grammar_text(config: OptimiseConfig, free: list[str] | None = None) -> str:
 def build_grammar(config: OptimiseConfig, free: list[str] | None = None) -> Grammar:
     text = grammar_text(config, free)
     return parse_grammar(text, source=f"{config.name}.bnf")
+
+
+def seed_phenotype(config: OptimiseConfig) -> str | None:
+    """The phenotype of the unmodified seed motion in the config's grammar (no appended
+    functions, no gain, a zero stance warp), or None without seed data. Whether the grammar
+    can write it is `ge.derive_genome`'s answer."""
+    from ..ge.writer import Sinusoids
+
+    seed = config.seed_path()
+    if seed is None:
+        return None
+    texts = [c if isinstance(c, str) else Sinusoids(c[0], tuple(tuple(t) for t in c[1])).text()
+             for c in seed_curves(seed)]
+    body = "\n".join(texts)
+    return f"WARP 0 0\n{body}" if "stance_warp" in config.extensions else body

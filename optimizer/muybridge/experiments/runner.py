@@ -8,11 +8,22 @@
     checkpoint.json    every generation (muybridge.ge.checkpoint); resume is exact
     stats.csv/.json    per generation: best, average, invalid, valid motion, best's measures
     fitness.png        best and average fitness per generation (Fig. 8.3 style)
-    best.phenotype     the best phenotype as the grammar wrote it
-    best.gait          the best motion as a gait file (App. C.1.1; warps written out)
+    best.phenotype     the run's best phenotype as the grammar wrote it
+    best.gait          the run's best motion as a gait file (App. C.1.1; warps written out)
     verify.json        the best and the unoptimised seed re-simulated for `verify.cycles`
                        cycles: validity, duty factors and strides against the predictions
+                       (and every candidate of the selection, below)
     plots/             footfall, joint curves and trunk of the best's verification run
+
+The run's best is the evolution's best unless `[verify] candidates = K` (K > 1): then the K
+best distinct phenotypes of the final population are re-simulated for the verification length
+and the run keeps the best-scoring one of those that pass the verification bar (valid, duty
+factors and strides within `tolerance`), or the best-scoring one if none passes
+(`summary.json` keeps both). Why: evolution scores a few cycles per evaluation to stay
+affordable, and its fitness trades accuracy against energy, so its best may gain by a
+transient (a stride that shortens as the horse slows) or by saving energy just past the bar,
+where a near neighbour holds its gait inside it. Scoring the candidates is deterministic, so
+a resumed run selects the same one.
     summary.json       the run in one object (what the experiment suite collects)
 
 Scores are deterministic for a seed whatever the executor (`executors`), so a killed run
@@ -33,8 +44,9 @@ from typing import Any
 from ..errors import ConfigError
 from ..fileio import write_json_atomic, write_text_atomic
 from ..fitness.physics import FitnessWeights, Predictions
-from ..ge import Engine, EngineConfig, Epoch, FitnessResult, Schedule, load_checkpoint
-from ..ge.engine import GenerationStats
+from ..ge import Engine, EngineConfig, Epoch, FitnessResult, Grammar, Schedule, load_checkpoint
+from ..ge.derive import derive_genome
+from ..ge.engine import GenerationStats, Individual
 from ..progress import ProgressBar
 from ..runinfo import write_run_json
 from ..sim.mjcf import PhysicsSettings
@@ -42,7 +54,7 @@ from ..sim.simulator import SimConfig
 from .config import OptimiseConfig, parse_config
 from .executors import Executor, make_executor
 from .fitness import FitnessSpec, MotionFitness, graded_score, survival_fraction
-from .grammars import build_grammar, grammar_text
+from .grammars import build_grammar, grammar_text, seed_phenotype
 from .phenotype import phenotype_gait_text, phenotype_motion
 
 STATS_COLUMNS = ("generation", "epoch", "best", "average", "average_valid", "invalid",
@@ -193,9 +205,9 @@ def check_evaluation(name: str, ev: Any, pred: Predictions, cycles: int,
         within=within, passes=bool(ev.valid and not ev.out_of_range and all(within.values())))
 
 
-def verify(config: OptimiseConfig, gaits: dict[str, object], *, plots: Path | None = None,
+def verify(config: OptimiseConfig, gaits: dict[str, object], *,
            cycles: int | None = None) -> tuple[dict[str, Check], dict[str, Any]]:
-    """Re-simulate gaits for the verification length; plots of the first one if asked."""
+    """Re-simulate gaits (one batch) for the verification length."""
     n = cycles or config.verify_cycles
     spec = fitness_spec(config, cycles=n, warmup=config.verify_warmup)
     out: dict[str, Check] = {}
@@ -207,10 +219,49 @@ def verify(config: OptimiseConfig, gaits: dict[str, object], *, plots: Path | No
         evs = fit.evaluate_gaits([gaits[k] for k in names])
         for k, ev in zip(names, evs, strict=True):
             out[k] = check_evaluation(k, ev, pred, n, config.tolerance)
-        if plots is not None and names:
-            extra["plots"] = [str(p) for p in run_plots(fit, gaits[names[0]], plots,
-                                                         f"{config.name}: {names[0]}")]
     return out, extra
+
+
+def verification_plots(config: OptimiseConfig, gait: object, directory: Path,
+                       title: str) -> list[Path]:
+    spec = fitness_spec(config, cycles=config.verify_cycles, warmup=config.verify_warmup)
+    with MotionFitness(spec) as fit:
+        return run_plots(fit, gait, directory, title)
+
+
+def selection_candidates(best: Individual, population: list[Individual],
+                         k: int) -> list[Individual]:
+    """The evolution's best, then the next best distinct phenotypes of the population (ties
+    in population order), k in all or fewer."""
+    order = sorted(range(len(population)), key=lambda i: (population[i].score, i))
+    seen: set[str] = {best.phenotype} if best.phenotype else set()
+    out: list[Individual] = [best]
+    for i in order:
+        if len(out) >= k:
+            break
+        ind = population[i]
+        if ind.valid and ind.phenotype and ind.phenotype not in seen:
+            seen.add(ind.phenotype)
+            out.append(ind)
+    return out
+
+
+def seed_genomes(config: OptimiseConfig, grammar: Grammar) -> list[list[int]]:
+    """Generation 0's known solutions: the unmodified seed, with `seed_in_population`
+    (`grammar`: the one generation 0 is mapped with)."""
+    if not config.seed_in_population:
+        return []
+    genome = derive_genome(grammar, seed_phenotype(config) or "")
+    if genome is None:
+        raise ConfigError(f"grammar {config.grammar!r} cannot write the unmodified seed motion",
+                          file=config.source, hint="seed_in_population works with grammars "
+                          "that hold the seed curves (numerical, concatenating, hybrid)")
+    return [genome]
+
+
+def motion_of(phenotype: str, config: OptimiseConfig) -> object:
+    blocks = phenotype_motion(phenotype, config.symmetry)
+    return blocks[0] if len(blocks) == 1 else blocks
 
 
 def run_plots(fit: MotionFitness, gait: object, directory: Path, title: str) -> list[Path]:
@@ -297,7 +348,10 @@ def optimise(config: OptimiseConfig | None, out: str | Path, *, seed: int | None
                                    on_generation=on_generation)
         else:
             engine = Engine(grammar, fitness, ge_config, schedule=schedule,
-                            checkpoint=checkpoint, on_generation=on_generation)
+                            checkpoint=checkpoint, on_generation=on_generation,
+                            initial_genomes=seed_genomes(config, (schedule.epochs[0].grammar
+                                                                  if schedule else None)
+                                                         or grammar))
         result = engine.run(stop_after=stop_after)
     finally:
         executor.close()
@@ -305,13 +359,39 @@ def optimise(config: OptimiseConfig | None, out: str | Path, *, seed: int | None
     history = result.history
     write_stats(out, history)
     best = result.best
-    write_text_atomic(out / "best.phenotype", (best.phenotype or "") + "\n")
+    finished = result.generation >= ge_config.generations
+    candidates = selection_candidates(best, result.population, config.verify_candidates) \
+        if verify_best and finished else [best]
+    checks: dict[str, Check] = {}
+    extra: dict[str, Any] = {}
+    chosen, pick = best, 0
+    seed_motion = seed_gait(config)
+    if verify_best and finished and best.phenotype:
+        gaits = {f"candidate{k}": motion_of(c.phenotype, config)
+                 for k, c in enumerate(candidates)}
+        if seed_motion is not None:
+            gaits["seed"] = seed_motion
+        checks, extra = verify(config, gaits)
+        ranked = [checks[f"candidate{k}"] for k in range(len(candidates))]
+        pick = min(range(len(ranked)),
+                   key=lambda k: (not ranked[k].passes, ranked[k].graded_score, k))
+        chosen = candidates[pick]
+        extra["selection"] = [{"rank": k, "evolution_score": c.score,
+                               "selected": k == pick, "check": ranked[k].to_dict()}
+                              for k, c in enumerate(candidates)]
+        checks = {"best": ranked[pick], **({"seed": checks["seed"]} if "seed" in checks
+                                            else {})}
+        checks["best"].name = "best"
+    write_text_atomic(out / "best.phenotype", (chosen.phenotype or "") + "\n")
+    how = "" if chosen is best else (
+        f", chosen over {len(candidates)} candidates by its {config.verify_cycles}-cycle "
+        f"score (the evolution's best scored {best.score:.6g})")
     comments = [f"best of optimisation {config.name!r}, seed {ge_config.seed}, generation "
-                f"{result.generation}: score {best.score:.6g} ({config.gait} at Fr "
+                f"{result.generation}: score {chosen.score:.6g}{how} ({config.gait} at Fr "
                 f"{config.froude:g}, grammar {config.grammar}"
                 + (f" + {', '.join(config.extensions)}" if config.extensions else "") + ")"]
-    if best.phenotype:
-        write_text_atomic(out / "best.gait", phenotype_gait_text(best.phenotype,
+    if chosen.phenotype:
+        write_text_atomic(out / "best.gait", phenotype_gait_text(chosen.phenotype,
                                                                  config.symmetry, comments))
     from .plots import fitness_png
 
@@ -319,11 +399,14 @@ def optimise(config: OptimiseConfig | None, out: str | Path, *, seed: int | None
                 title=f"{config.name} (seed {ge_config.seed})")
     summary: dict[str, Any] = {
         "name": config.name, "seed": ge_config.seed, "generation": result.generation,
-        "finished": result.generation >= ge_config.generations,
+        "finished": finished,
         "population_size": ge_config.population_size,
         "generations": ge_config.generations,
         "best": {"score": best.score, "phenotype": best.phenotype, "details": best.details,
                  "depth": best.depth, "genome_length": len(best.genome)},
+        "selected": {"score": chosen.score, "phenotype": chosen.phenotype,
+                     "details": chosen.details, "candidates": len(candidates),
+                     "rank": pick},
         "final_average": history[-1].average, "evaluations": sum(s.evaluated for s in history),
         "wall_seconds": sum(s.seconds for s in history), "wall_seconds_this_call": wall_this,
         "workers": workers, "ray": ray, "out": str(out),
@@ -332,13 +415,11 @@ def optimise(config: OptimiseConfig | None, out: str | Path, *, seed: int | None
             ("stats", "stats.csv"), ("fitness_plot", "fitness.png"),
             ("checkpoint", "checkpoint.json"), ("run", "run.json"))},
     }
-    if verify_best and best.phenotype and summary["finished"]:
-        blocks = phenotype_motion(best.phenotype, config.symmetry)
-        gaits: dict[str, object] = {"best": blocks[0] if len(blocks) == 1 else blocks}
-        seed_motion = seed_gait(config)
-        if seed_motion is not None:
-            gaits["seed"] = seed_motion
-        checks, extra = verify(config, gaits, plots=out / "plots")
+    if checks:
+        assert chosen.phenotype is not None
+        extra["plots"] = [str(p) for p in verification_plots(
+            config, motion_of(chosen.phenotype, config), out / "plots",
+            f"{config.name}: best")]
         # the seed scored as the evolution scored (same cycles and weights)
         if seed_motion is not None:
             with MotionFitness(spec) as fit:

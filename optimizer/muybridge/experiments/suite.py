@@ -427,6 +427,12 @@ def stats_of(values: Sequence[float]) -> dict[str, float | None]:
             "n": int(a.size)}
 
 
+def _selected(run: dict[str, Any]) -> dict[str, Any]:
+    """Which candidate a run kept (runs without a selection kept the evolution's best)."""
+    sel = run.get("selected") or {"score": run["best"]["score"], "candidates": 1, "rank": 0}
+    return {k: sel[k] for k in ("score", "candidates", "rank")}
+
+
 def _history(run: dict[str, Any]) -> list[dict[str, Any]]:
     stats = Path(run["out"]) / "stats.json"
     return json.loads(stats.read_text(encoding="utf-8"))["generations"]
@@ -458,6 +464,7 @@ def summarise(exp: Experiment, out: Path, variants: Sequence[Variant],
             "seed_score": rs[0]["verify"].get("seed_score") if rs else None,
             "per_run": [{
                 "seed": r["seed"], "best": r["best"]["score"],
+                "selected": _selected(r),
                 "best_thesis": r["best"]["details"].get("thesis_score"),
                 "final_average": r["final_average"], "wall_seconds": r["wall_seconds"],
                 "evaluations": r["evaluations"],
@@ -632,7 +639,7 @@ def report(exp: Experiment, s: dict[str, Any], out: Path) -> str:
                   "than the seed |", "|---|---|---|---|---|---|"]
         for r in seeded:
             ss = r["seed_score"]
-            better = sum(p["best"] < ss["score"] for p in r["per_run"])
+            better = sum(p["selected"]["score"] < ss["score"] for p in r["per_run"])
             lines.append(f"| {r['label']} | {r['froude']:g} | {ss['score']:.1f} | "
                          f"{ss['thesis_score']:.1f} | "
                          + ("valid" if ss["valid"] else f"invalid: {ss['invalid_reason']}")
@@ -646,16 +653,24 @@ def report(exp: Experiment, s: dict[str, Any], out: Path) -> str:
     lines += ["## Every run's best, re-simulated", "",
               "Each best re-simulated from rest for the verification length (valid = no "
               "fall, explosion or out-of-range component over every cycle); errors against "
-              "the dynamic-similarity predictions at the variant's Froude number.", "",
-              "| Variant | seed | best | thesis score | valid | duty fore | duty hind | "
+              "the dynamic-similarity predictions at the variant's Froude number. *kept*: "
+              "with `[verify] candidates = K` the run keeps, of the final population's K "
+              "best distinct phenotypes re-simulated for the verification length, the "
+              "best-scoring one that passes (else the best-scoring one): #rank of K, with "
+              "its evolution score; that one is verified here.", "",
+              "| Variant | seed | best | thesis score | kept | valid | duty fore | duty hind | "
               "stride fore | stride hind | passes | wall (s) |",
-              "|---|---|---|---|---|---|---|---|---|---|---|"]
+              "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         for p in r["per_run"]:
             c = p["verify"]
             e = c["errors"]
+            sel = p["selected"]
+            kept = "the best" if sel["candidates"] == 1 else (
+                f"#{sel['rank'] + 1} of {sel['candidates']} ({sel['score']:.2f})")
             lines.append(
                 f"| {r['label']} | {p['seed']} | {p['best']:.2f} | {_f(p['best_thesis'])} | "
+                f"{kept} | "
                 f"{'yes' if c['valid'] else c['invalid_reason']} | {c['duty_fore']:.3f} "
                 f"({e['duty_fore']:+.0%}) | {c['duty_hind']:.3f} ({e['duty_hind']:+.0%}) | "
                 f"{c['stride_fore']:.2f} ({e['stride_fore']:+.0%}) | {c['stride_hind']:.2f} "

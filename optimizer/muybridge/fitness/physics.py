@@ -23,6 +23,11 @@ Readings of the thesis, made explicit:
   it). With the §8.4 weight of 3 it rewards travelling as far as the Froude number says.
 - Motion-curve deviation (§9.1.1): the per-limb mean |actual - target| summed over the four
   limbs, normalised by DEVIATION_REFERENCE_DEG: deviation score = weight x sum / reference.
+- Band (an extension, not in the thesis; weight 0 by default): eq 8.3 trades accuracy against
+  energy smoothly, so the optimum may sit just outside a tolerance a user needs (the issue's
+  15 %). The band component adds, per measure (fore/hind stride and duty factor), the squared
+  normalised error beyond `band_width` (relative): band score = weight x sum max(0, norm -
+  10 x band_width)^2. Inside the band it is 0 and the thesis score is untouched.
 - Invalid motion (§8.2.1: "unstable ... flip, fall or move vertically over some threshold"):
   see `ValidityLimits`; an invalid run scores WORST_SCORE and never raises.
 """
@@ -58,18 +63,23 @@ DEVIATION_REFERENCE_DEG = 5.0
 @dataclass(frozen=True)
 class FitnessWeights:
     """User weights of the components (eq 8.4-8.6, 8.8; §9.1.1). Thesis defaults: stride, duty
-    and energy 1; distance only in §8.3.1 (1-2) and §8.4 (3); deviation only in §9.1.1."""
+    and energy 1; distance only in §8.3.1 (1-2) and §8.4 (3); deviation only in §9.1.1; band
+    (an extension) 0, its width a relative error."""
 
     stride: float = 1.0
     duty: float = 1.0
     energy: float = 1.0
     distance: float = 0.0
     deviation: float = 0.0
+    band: float = 0.0
+    band_width: float = 0.15
 
     def __post_init__(self) -> None:
         for k, v in asdict(self).items():
             if not (math.isfinite(v) and v >= 0):
                 raise ValueError(f"fitness weight {k} must be finite and >= 0, got {v}")
+        if not 0 < self.band_width < 1:
+            raise ValueError(f"band_width must lie in (0, 1), got {self.band_width}")
 
 
 @dataclass(frozen=True)
@@ -117,6 +127,9 @@ class Score:
 
     def to_dict(self) -> dict:
         return _finite(asdict(self))  # type: ignore[return-value]
+
+
+BAND_MEASURES = ("stride_fore", "stride_hind", "duty_fore", "duty_hind")
 
 
 def normalised_error(measured: float, predicted: float) -> float:
@@ -178,6 +191,8 @@ def score(m: Measurements, pred: Predictions, mass: float,
         "energy": w.energy * err["energy_ratio"],
         "distance": w.distance * err["distance"] ** 2,
         "deviation": w.deviation * err["deviation_sum_deg"] / DEVIATION_REFERENCE_DEG,
+        "band": w.band * sum(max(0.0, err[k] - NORMALISED_RANGE * w.band_width) ** 2
+                             for k in BAND_MEASURES) if w.band else 0.0,
     }
     checked = {"stride_fore": w.stride, "stride_hind": w.stride, "duty_fore": w.duty,
                "duty_hind": w.duty, "distance": w.distance}

@@ -170,6 +170,7 @@ class Engine:
         schedule: Schedule | None = None,
         checkpoint: str | Path | None = None,
         on_generation: GenerationCallback | Sequence[GenerationCallback] | None = None,
+        initial_genomes: Sequence[Sequence[int]] = (),
     ) -> None:
         self.config = config or EngineConfig()
         self.config.validate()
@@ -190,6 +191,11 @@ class Engine:
         self.cache: dict[str, tuple[float, dict[str, Any]]] = {}
         self.cache_epoch = -1
         self._mappers: dict[int, Mapper] = {}
+        # known solutions for generation 0 (e.g. the seed motion, `ge.derive`): they take the
+        # last places, so the rest of the initial population is what the seed alone gives
+        self.initial_genomes = [list(map(int, g)) for g in initial_genomes]
+        if len(self.initial_genomes) > self.config.population_size:
+            raise ConfigError("more initial genomes than the population holds")
 
     # ---------------------------------------------------------------- public
 
@@ -280,13 +286,17 @@ class Engine:
     def _initial_genomes(self, grammar: Grammar) -> list[list[int]]:
         c = self.config
         if c.initialisation == "random":
-            return random_genomes(c.population_size, self.rng, length=c.init_genome_length,
-                                  codon_size=c.codon_size)
-        return ramped_half_and_half(
-            grammar, c.population_size, self.rng, max_depth=c.max_init_depth,
-            grow_probability=c.grow_probability, tail_ratio=c.init_tail_ratio,
-            codon_size=c.codon_size,
-        )
+            genomes = random_genomes(c.population_size, self.rng,
+                                     length=c.init_genome_length, codon_size=c.codon_size)
+        else:
+            genomes = ramped_half_and_half(
+                grammar, c.population_size, self.rng, max_depth=c.max_init_depth,
+                grow_probability=c.grow_probability, tail_ratio=c.init_tail_ratio,
+                codon_size=c.codon_size,
+            )
+        if self.initial_genomes:
+            genomes[-len(self.initial_genomes):] = [list(g) for g in self.initial_genomes]
+        return genomes
 
     def _offspring(self) -> tuple[list[Individual], list[list[int]]]:
         """(elites of the current population, genomes of the children)."""
