@@ -14,6 +14,7 @@
                        cycles: validity, duty factors and strides against the predictions
                        (and every candidate of the selection, below)
     plots/             footfall, joint curves and trunk of the best's verification run
+    summary.json       the run in one object (what the experiment suite collects)
 
 The run's best is the evolution's best unless `[verify] candidates = K` (K > 1): then the K
 best distinct phenotypes of the final population are re-simulated for the verification length
@@ -24,7 +25,6 @@ affordable, and its fitness trades accuracy against energy, so its best may gain
 transient (a stride that shortens as the horse slows) or by saving energy just past the bar,
 where a near neighbour holds its gait inside it. Scoring the candidates is deterministic, so
 a resumed run selects the same one.
-    summary.json       the run in one object (what the experiment suite collects)
 
 Scores are deterministic for a seed whatever the executor (`executors`), so a killed run
 resumed with `--resume` ends exactly where the uninterrupted one would.
@@ -384,8 +384,8 @@ def optimise(config: OptimiseConfig | None, out: str | Path, *, seed: int | None
         checks["best"].name = "best"
     write_text_atomic(out / "best.phenotype", (chosen.phenotype or "") + "\n")
     how = "" if chosen is best else (
-        f", chosen over {len(candidates)} candidates by its {config.verify_cycles}-cycle "
-        f"score (the evolution's best scored {best.score:.6g})")
+        f", chosen among {len(candidates)} candidates by a {config.verify_cycles}-cycle "
+        f"verification (the evolution's best scored {best.score:.6g})")
     comments = [f"best of optimisation {config.name!r}, seed {ge_config.seed}, generation "
                 f"{result.generation}: score {chosen.score:.6g}{how} ({config.gait} at Fr "
                 f"{config.froude:g}, grammar {config.grammar}"

@@ -27,7 +27,7 @@ Readings of the thesis, made explicit:
   energy smoothly, so the optimum may sit just outside a tolerance a user needs (the issue's
   15 %). The band component adds, per measure (fore/hind stride and duty factor), the squared
   normalised error beyond `band_width` (relative): band score = weight x sum max(0, norm -
-  10 x band_width)^2. Inside the band it is 0 and the thesis score is untouched.
+  10 x band_width)^2; inside the band it adds nothing.
 - Invalid motion (§8.2.1: "unstable ... flip, fall or move vertically over some threshold"):
   see `ValidityLimits`; an invalid run scores WORST_SCORE and never raises.
 """
