@@ -98,6 +98,9 @@ def test_selection_keeps_the_best_passing_candidate_over_the_verification(tmp_pa
     assert (tmp_path / "run" / "best.phenotype").read_text().strip() == \
         summary["selected"]["phenotype"]
     assert {**v["checks"]["best"], "name": None} == {**kept["check"], "name": None}
+    from muybridge.commands.optimise import describe
+
+    assert f"of the final population's {len(sel)} best" in describe(summary)
 
 
 def test_seed_in_population_puts_the_unmodified_seed_in_generation_0(tmp_path):

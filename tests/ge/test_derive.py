@@ -5,6 +5,7 @@ import pytest
 
 from muybridge.ge import parse_grammar
 from muybridge.ge.derive import derive_genome, min_lengths
+from muybridge.ge.grammar import GrammarError
 from muybridge.ge.mapper import Mapper
 
 # left recursion, a single-production rule, a range and terminals that are prefixes of others
@@ -42,3 +43,9 @@ def test_random_phenotypes_of_the_grammar_round_trip():
     assert len(texts) > 20
     for t in texts:
         assert m.map(derive_genome(GRAMMAR, t)).phenotype == t
+
+
+def test_left_recursion_that_writes_nothing_is_an_error_not_a_hang():
+    g = parse_grammar('<s> ::= <a>x\n<a> ::= <a><a> | "" | y\n', source="loop.bnf")
+    with pytest.raises(GrammarError, match="loop.bnf: .*left-recursive"):
+        derive_genome(g, "yx")

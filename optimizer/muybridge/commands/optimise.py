@@ -84,8 +84,9 @@ def describe(summary: dict) -> str:
     if sel and sel["candidates"] > 1:
         which = ("the evolution's best" if sel["rank"] == 0 else
                  f"candidate #{sel['rank'] + 1} (score {sel['score']:.3f})")
-        lines.append(f"  kept {which} of the final population's {sel['candidates']} best, "
-                     f"by its score over the verification length")
+        lines.append(f"  kept {which} of the final population's {sel['candidates']} best: "
+                     "the best-scoring one over the verification that passes it, else the "
+                     "best-scoring one")
     v = summary.get("verify")
     if v:
         pred = v["predicted"]

@@ -5,7 +5,9 @@ that maps to it. The mapper expands the leftmost non-terminal and consumes one c
 rule has more than one production (codon mod count); so the choices of a leftmost derivation
 of the text, in order, are such a genome. The parse tries productions in order, matches
 terminals as literal prefixes and prunes a branch once the shortest text its pending symbols
-can write no longer fits, which also stops left recursion (`<e> ::= <e> <op> <e>`).
+can write no longer fits, which also stops left recursion (`<e> ::= <e> <op> <e>`) as long as
+each expansion writes something. A left-recursive rule that can write nothing (`<a> ::= <a><a>
+| ""`) would recurse without end: that is a `GrammarError`, not a hang.
 """
 
 from __future__ import annotations
@@ -13,7 +15,7 @@ from __future__ import annotations
 import math
 import sys
 
-from .grammar import Grammar, Symbol
+from .grammar import Grammar, GrammarError, Symbol
 
 
 def min_lengths(grammar: Grammar) -> dict[str, float]:
@@ -71,5 +73,8 @@ def derive_genome(grammar: Grammar, phenotype: str) -> list[int] | None:
     try:
         choices: list[int] = []
         return choices if search([start], 0, size(start), choices) else None
+    except RecursionError:
+        raise GrammarError(f"{grammar.source}: cannot derive a genome: a left-recursive rule "
+                           "can write nothing, so the parse does not end") from None
     finally:
         sys.setrecursionlimit(old)
