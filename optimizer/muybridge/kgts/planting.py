@@ -48,8 +48,9 @@ plane (thoracic for the fore limbs, sacral for the hind, whose frame turns with 
 lumbosacral flexion); its free flexion DOFs (Table 5.1; locked ones stay put) start at the
 kinematic angles and take `iterations` damped least-squares steps to the target sole centre
 and sole angle (the angle error counted as `angle_scale` metres per radian), each DOF's
-change weighted by its role (`ROLE_COST`: the fetlock gives most, the carpus least). A fixed
-number of steps, no early exit: Python and Rust take exactly the same arithmetic.
+change weighted by its role (`ROLE_COST`: the fetlock gives most, the carpus least). A frame
+stops stepping once its residual is within `SOLVED` (a swinging hoof on its kinematic path is
+solved before the first step): Python and Rust take the same steps, so the same arithmetic.
 """
 
 from __future__ import annotations
@@ -192,6 +193,11 @@ def chain_points(chain: LimbChain, base: tuple[np.ndarray, np.ndarray, np.ndarra
     return joints, a, (x + sx, z + sz)
 
 
+# residual (m; the sole angle's counted in angle_scale metres per radian) at which a limb
+# counts as solved: a further step would move the sole by a picometre and a joint by ~1e-11 rad
+SOLVED = 1e-12
+
+
 def solve_limb(chain: LimbChain, base: tuple[np.ndarray, np.ndarray, np.ndarray],
                q0: np.ndarray, target: tuple[np.ndarray, np.ndarray], angle: np.ndarray,
                settings: PlantSettings) -> np.ndarray:
@@ -202,9 +208,14 @@ def solve_limb(chain: LimbChain, base: tuple[np.ndarray, np.ndarray, np.ndarray]
     w = np.array([1.0 / chain.cost[k] for k in free])
     L = settings.angle_scale
     lam = settings.damping
+    solved = np.zeros(q.shape[0], dtype=bool)
     for _ in range(settings.iterations):
         joints, a, (ex, ez) = chain_points(chain, base, q)
         rx, rz, ra = target[0] - ex, target[1] - ez, L * (angle - a)
+        # a solved frame takes no more steps (its residual cannot change after that)
+        solved |= np.maximum(np.abs(rx), np.maximum(np.abs(rz), np.abs(ra))) <= SOLVED
+        if solved.all():
+            break
         # J: per free DOF, d(sole x, z)/dq = (-(ez - jz), ex - jx), d(L angle)/dq = L
         jx = [-(ez - joints[k][1]) for k in free]
         jz = [ex - joints[k][0] for k in free]
@@ -227,7 +238,7 @@ def solve_limb(chain: LimbChain, base: tuple[np.ndarray, np.ndarray, np.ndarray]
         y1 = (c01 * rx + c11 * rz + c12 * ra) / det
         y2 = (c02 * rx + c12 * rz + c22 * ra) / det
         for i, k in enumerate(free):
-            q[:, k] = q[:, k] + w[i] * (jx[i] * y0 + jz[i] * y1 + L * y2)
+            q[:, k] = np.where(solved, q[:, k], q[:, k] + w[i] * (jx[i] * y0 + jz[i] * y1 + L * y2))
     return q
 
 

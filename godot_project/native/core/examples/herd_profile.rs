@@ -1,7 +1,7 @@
 //! Where a herd frame's time goes (no Godot): `cargo run --release --example herd_profile
 //! [spawn|advance|rotations|world|general] [unplanted]` runs 300 frames of 1000 horses doing
-//! up to that step, planted (the library's planting settings) or not (compare the CPU times
-//! of the steps, e.g. `perf stat -e task-clock`, on a busy machine).
+//! up to that step, planted (the library's planting settings) or not, and prints the median
+//! and 10th-percentile frame (the latter steadier on a shared machine).
 use std::path::Path;
 use std::sync::Arc;
 use std::time::Instant;
@@ -28,8 +28,9 @@ fn main() {
     let mut rot = vec![0f32; n * nb * 4];
     let mut buf = vec![0f32; n * 12];
     let frames = if step == "spawn" { 0 } else { 300 };
-    let t0 = Instant::now();
+    let mut times = Vec::with_capacity(frames);
     for _ in 0..frames {
+        let t0 = Instant::now();
         herd.advance(1.0 / 60.0).unwrap();
         if step != "advance" {
             herd.bone_rotations(&mut rot);
@@ -45,7 +46,18 @@ fn main() {
                 herd.bone_world_buffer(b, &mut buf);
             }
         }
+        times.push(1e3 * t0.elapsed().as_secs_f64());
     }
-    let ms = 1e3 * t0.elapsed().as_secs_f64() / frames.max(1) as f64;
-    println!("{n} horses, up to {step}: {ms:.3} ms per frame (wall clock)");
+    times.sort_by(f64::total_cmp);
+    let at = |f: f64| {
+        times
+            .get((f * times.len() as f64) as usize)
+            .copied()
+            .unwrap_or(0.0)
+    };
+    println!(
+        "{n} horses, up to {step}: {:.3} ms per frame median, {:.3} 10th percentile (wall clock)",
+        at(0.5),
+        at(0.1)
+    );
 }

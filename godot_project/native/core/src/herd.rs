@@ -27,8 +27,8 @@ pub struct Herd {
     /// local rotations (Godot frame) per horse and bone, when computed
     local: Vec<Quat>,
     local_valid: bool,
-    /// world transforms (MultiMesh layout, 12 floats) per bone and horse (bone-major, so that
-    /// one bone's buffer is one contiguous copy), when computed
+    /// world transforms (MultiMesh layout, 12 floats) per horse and bone (horse-major, so
+    /// that the horses can be split over the cores), when computed
     world: Vec<[f32; 12]>,
     world_valid: bool,
     /// bones whose rotation the slots change; the others keep their rest rotation
@@ -177,12 +177,7 @@ impl Herd {
         // horses are independent: split them over the cores (the same result with any split)
         let n = self.horses.len();
         let nd = self.rig.n_dof;
-        let threads = if n < PARALLEL_MIN {
-            1
-        } else {
-            std::thread::available_parallelism().map_or(1, |p| p.get().min(MAX_THREADS))
-        };
-        let chunk = n.div_ceil(threads.max(1)).max(1);
+        let chunk = n.div_ceil(thread_count(n)).max(1);
         let (rig, settings) = (&self.rig, &self.lib.settings.planting);
         let parts = self
             .horses
@@ -240,15 +235,19 @@ impl Herd {
         let nb = self.rig.bones();
         let nd = self.rig.n_dof;
         self.local.resize(self.frames.len() * nb, [0.0; 4]);
-        for h in 0..self.frames.len() {
-            let q = &self.qs[h * nd..(h + 1) * nd];
-            let local = &mut self.local[h * nb..(h + 1) * nb];
-            local.copy_from_slice(&self.rest);
-            for &b in &self.driven {
-                local[b] = quat_to_godot(self.rig.local_quat(b, q));
+        let (rig, rest, driven) = (&self.rig, &self.rest, &self.driven);
+        let (planted, qs) = (&self.planted, &self.qs);
+        for_horses(&mut self.local, nb, |h0, rows| {
+            for (i, local) in rows.chunks_exact_mut(nb).enumerate() {
+                let h = h0 + i;
+                let q = &qs[h * nd..(h + 1) * nd];
+                local.copy_from_slice(rest);
+                for &b in driven {
+                    local[b] = quat_to_godot(rig.local_quat(b, q));
+                }
+                local[0] = quat_to_godot(mat_to_quat(&planted[h].root_rot));
             }
-            local[0] = quat_to_godot(mat_to_quat(&self.planted[h].root_rot));
-        }
+        });
         self.local_valid = true;
     }
 
@@ -269,10 +268,10 @@ impl Herd {
         if !self.world_valid {
             self.compute_world();
         }
-        let n = self.frames.len();
+        let nb = self.rig.bones();
         for (o, w) in out
             .chunks_exact_mut(12)
-            .zip(&self.world[bone * n..(bone + 1) * n])
+            .zip(self.world.iter().skip(bone).step_by(nb))
         {
             o.copy_from_slice(w);
         }
@@ -286,45 +285,49 @@ impl Herd {
             self.compute_local();
         }
         let nb = self.rig.bones();
-        let n = self.frames.len();
-        self.world.resize(n * nb, [0.0; 12]);
-        let mut rot: Vec<Mat3> = vec![[[0.0; 3]; 3]; nb];
-        let mut pos: Vec<Vec3> = vec![[0.0; 3]; nb];
-        for h in 0..n {
-            let (origin, yaw) = self.placements[h];
-            let (s, c) = yaw.sin_cos();
-            let base: Mat3 = [[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]];
-            for b in 0..nb {
-                match self.rig.parent[b] {
-                    None => {
-                        let p = mat_vec(&base, to_godot(self.planted[h].root_pos));
-                        rot[b] = mat_mul(&base, &quat_to_mat(self.local[h * nb + b]));
-                        pos[b] = [origin[0] + p[0], origin[1] + p[1], origin[2] + p[2]];
+        self.world.resize(self.frames.len() * nb, [0.0; 12]);
+        let (rig, local, placements, planted) =
+            (&self.rig, &self.local, &self.placements, &self.planted);
+        for_horses(&mut self.world, nb, |h0, rows| {
+            let mut rot: Vec<Mat3> = vec![[[0.0; 3]; 3]; nb];
+            let mut pos: Vec<Vec3> = vec![[0.0; 3]; nb];
+            for (i, world) in rows.chunks_exact_mut(nb).enumerate() {
+                let h = h0 + i;
+                let (origin, yaw) = placements[h];
+                let (s, c) = yaw.sin_cos();
+                let base: Mat3 = [[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]];
+                for b in 0..nb {
+                    match rig.parent[b] {
+                        None => {
+                            let p = mat_vec(&base, to_godot(planted[h].root_pos));
+                            rot[b] = mat_mul(&base, &quat_to_mat(local[h * nb + b]));
+                            pos[b] = [origin[0] + p[0], origin[1] + p[1], origin[2] + p[2]];
+                        }
+                        Some(p) => {
+                            let l = quat_to_mat(local[h * nb + b]);
+                            let a = mat_vec(&rot[p], to_godot(rig.anchor[b]));
+                            pos[b] = [pos[p][0] + a[0], pos[p][1] + a[1], pos[p][2] + a[2]];
+                            rot[b] = mat_mul(&rot[p], &l);
+                        }
                     }
-                    Some(p) => {
-                        let local = quat_to_mat(self.local[h * nb + b]);
-                        let a = mat_vec(&rot[p], to_godot(self.rig.anchor[b]));
-                        pos[b] = [pos[p][0] + a[0], pos[p][1] + a[1], pos[p][2] + a[2]];
-                        rot[b] = mat_mul(&rot[p], &local);
-                    }
+                    let (r, o) = (&rot[b], pos[b]);
+                    world[b] = [
+                        r[0][0] as f32,
+                        r[0][1] as f32,
+                        r[0][2] as f32,
+                        o[0] as f32,
+                        r[1][0] as f32,
+                        r[1][1] as f32,
+                        r[1][2] as f32,
+                        o[1] as f32,
+                        r[2][0] as f32,
+                        r[2][1] as f32,
+                        r[2][2] as f32,
+                        o[2] as f32,
+                    ];
                 }
-                let (r, o) = (&rot[b], pos[b]);
-                self.world[b * n + h] = [
-                    r[0][0] as f32,
-                    r[0][1] as f32,
-                    r[0][2] as f32,
-                    o[0] as f32,
-                    r[1][0] as f32,
-                    r[1][1] as f32,
-                    r[1][2] as f32,
-                    o[1] as f32,
-                    r[2][0] as f32,
-                    r[2][1] as f32,
-                    r[2][2] as f32,
-                    o[2] as f32,
-                ];
             }
-        }
+        });
         self.world_valid = true;
     }
 }
@@ -334,70 +337,73 @@ impl Herd {
     /// the chain; positions by the same rotations.
     fn compute_world_planar(&mut self) {
         let nb = self.rig.bones();
-        let n = self.frames.len();
-        self.world.resize(n * nb, [0.0; 12]);
-        let mut phi = vec![0.0f64; nb];
-        let mut sc = vec![(0.0f64, 1.0f64); nb];
-        let mut pos: Vec<Vec3> = vec![[0.0; 3]; nb];
+        self.world.resize(self.frames.len() * nb, [0.0; 12]);
         let anchors: Vec<Vec3> = self.rig.anchor.iter().map(|a| to_godot(*a)).collect();
         let nd = self.rig.n_dof;
-        for h in 0..n {
-            let q = &self.qs[h * nd..(h + 1) * nd];
-            let (origin, yaw) = self.placements[h];
-            let (sy, cy) = yaw.sin_cos();
-            let pl = &self.planted[h];
-            // the chain sums first, so that the sines are independent of each other; the
-            // trunk's pitch turns about Godot's X like every bone here (no roll)
-            let pitch = pl.pitch.to_radians();
-            for b in 0..nb {
-                phi[b] = match self.rig.parent[b] {
-                    None => pitch,
-                    Some(p) => phi[p] + self.rig.theta(b, q),
-                };
-            }
-            for b in 0..nb {
-                sc[b] = sin_cos(phi[b]);
-            }
-            for b in 0..nb {
-                match self.rig.parent[b] {
-                    None => {
-                        let v = to_godot(pl.root_pos);
-                        pos[b] = [
-                            origin[0] + cy * v[0] + sy * v[2],
-                            origin[1] + v[1],
-                            origin[2] - sy * v[0] + cy * v[2],
-                        ];
-                    }
-                    Some(p) => {
-                        let (sp, cp) = sc[p];
-                        let a = anchors[b];
-                        // Rx(phi_p) a, then Ry(yaw)
-                        let v = [a[0], cp * a[1] - sp * a[2], sp * a[1] + cp * a[2]];
-                        pos[b] = [
-                            pos[p][0] + cy * v[0] + sy * v[2],
-                            pos[p][1] + v[1],
-                            pos[p][2] - sy * v[0] + cy * v[2],
-                        ];
-                    }
+        let (rig, qs, placements, planted) = (&self.rig, &self.qs, &self.placements, &self.planted);
+        for_horses(&mut self.world, nb, |h0, rows| {
+            let mut phi = vec![0.0f64; nb];
+            let mut sc = vec![(0.0f64, 1.0f64); nb];
+            let mut pos: Vec<Vec3> = vec![[0.0; 3]; nb];
+            for (i, world) in rows.chunks_exact_mut(nb).enumerate() {
+                let h = h0 + i;
+                let q = &qs[h * nd..(h + 1) * nd];
+                let (origin, yaw) = placements[h];
+                let (sy, cy) = yaw.sin_cos();
+                let pl = &planted[h];
+                // the chain sums first, so that the sines are independent of each other; the
+                // trunk's pitch turns about Godot's X like every bone here (no roll)
+                let pitch = pl.pitch.to_radians();
+                for b in 0..nb {
+                    phi[b] = match rig.parent[b] {
+                        None => pitch,
+                        Some(p) => phi[p] + rig.theta(b, q),
+                    };
                 }
-                let (s, c) = sc[b];
-                let o = pos[b];
-                self.world[b * n + h] = [
-                    cy as f32,
-                    (sy * s) as f32,
-                    (sy * c) as f32,
-                    o[0] as f32,
-                    0.0,
-                    c as f32,
-                    -s as f32,
-                    o[1] as f32,
-                    -sy as f32,
-                    (cy * s) as f32,
-                    (cy * c) as f32,
-                    o[2] as f32,
-                ];
+                for b in 0..nb {
+                    sc[b] = sin_cos(phi[b]);
+                }
+                for b in 0..nb {
+                    match rig.parent[b] {
+                        None => {
+                            let v = to_godot(pl.root_pos);
+                            pos[b] = [
+                                origin[0] + cy * v[0] + sy * v[2],
+                                origin[1] + v[1],
+                                origin[2] - sy * v[0] + cy * v[2],
+                            ];
+                        }
+                        Some(p) => {
+                            let (sp, cp) = sc[p];
+                            let a = anchors[b];
+                            // Rx(phi_p) a, then Ry(yaw)
+                            let v = [a[0], cp * a[1] - sp * a[2], sp * a[1] + cp * a[2]];
+                            pos[b] = [
+                                pos[p][0] + cy * v[0] + sy * v[2],
+                                pos[p][1] + v[1],
+                                pos[p][2] - sy * v[0] + cy * v[2],
+                            ];
+                        }
+                    }
+                    let (s, c) = sc[b];
+                    let o = pos[b];
+                    world[b] = [
+                        cy as f32,
+                        (sy * s) as f32,
+                        (sy * c) as f32,
+                        o[0] as f32,
+                        0.0,
+                        c as f32,
+                        -s as f32,
+                        o[1] as f32,
+                        -sy as f32,
+                        (cy * s) as f32,
+                        (cy * c) as f32,
+                        o[2] as f32,
+                    ];
+                }
             }
-        }
+        });
         self.world_valid = true;
     }
 
@@ -411,9 +417,35 @@ impl Herd {
     }
 }
 
-/// Herds smaller than this advance on one thread (a thread costs more than a few horses).
+/// Herds smaller than this are worked on one thread (a thread costs more than a few horses).
 const PARALLEL_MIN: usize = 64;
 const MAX_THREADS: usize = 8;
+
+/// Threads to split `n` horses over.
+fn thread_count(n: usize) -> usize {
+    if n < PARALLEL_MIN {
+        1
+    } else {
+        std::thread::available_parallelism().map_or(1, |p| p.get().min(MAX_THREADS))
+    }
+}
+
+/// `f(first horse, its rows)` over `data` (`per` items a horse, horse-major), the horses split
+/// over the cores; every horse's rows are written by exactly one call.
+fn for_horses<T: Send>(data: &mut [T], per: usize, f: impl Fn(usize, &mut [T]) + Sync) {
+    let n = data.len() / per.max(1);
+    let threads = thread_count(n);
+    if threads <= 1 {
+        return f(0, data);
+    }
+    let chunk = n.div_ceil(threads).max(1);
+    std::thread::scope(|scope| {
+        for (i, rows) in data.chunks_mut(chunk * per).enumerate() {
+            let f = &f;
+            scope.spawn(move || f(i * chunk, rows));
+        }
+    });
+}
 
 /// One horse's planted pose at its frame `f`: joint offsets into `q`, the trunk returned.
 fn plant_one(

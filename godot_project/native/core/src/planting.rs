@@ -78,8 +78,14 @@ fn chain_points(
     (a, (x + sx, z + sz))
 }
 
+/// Residual (m; the sole angle's in `angle_scale` metres per radian) at which a limb counts
+/// as solved (`SOLVED`).
+const SOLVED: f64 = 1e-12;
+
 /// `solve_limb`: damped least squares from `q` (in place) to the sole at `target` with the
-/// hoof at `angle`, a fixed number of steps.
+/// hoof at `angle`, up to `iterations` steps, none once solved. `joints` and `end` are the
+/// chain's points at `q` (`chain_points`), which the caller has already.
+#[allow(clippy::too_many_arguments)]
 fn solve_limb(
     c: &LimbChain,
     base: (f64, f64, f64),
@@ -87,14 +93,21 @@ fn solve_limb(
     target: (f64, f64),
     angle: f64,
     st: &PlantSettings,
+    mut joints: [(f64, f64); 8],
+    mut end: (f64, (f64, f64)),
 ) {
     let n = c.rest.len();
-    let mut joints = [(0.0, 0.0); 8];
     let l = st.angle_scale;
     let lam = st.damping;
-    for _ in 0..st.iterations {
-        let (a, (ex, ez)) = chain_points(c, base, q, &mut joints[..n]);
+    for it in 0..st.iterations {
+        if it > 0 {
+            end = chain_points(c, base, q, &mut joints[..n]);
+        }
+        let (a, (ex, ez)) = end;
         let (rx, rz, ra) = (target.0 - ex, target.1 - ez, l * (angle - a));
+        if rx.abs().max(rz.abs()).max(ra.abs()) <= SOLVED {
+            break;
+        }
         let (mut a00, mut a01, mut a02, mut a11, mut a12, mut a22) = (lam, 0.0, 0.0, lam, 0.0, lam);
         let mut jac = [(0.0, 0.0, 0.0); 8];
         let mut m = 0;
@@ -349,15 +362,18 @@ impl Planter {
     }
 
     /// (fore, hind) offsets of the shoulders and hips at stage `sigma` with the KGTS's
-    /// angles `angles` there, and the gait's trunk curves [heave, pitch, roll, tuck].
+    /// angles `angles` there, and the gait's trunk curves `tc` [heave, pitch, roll, tuck];
+    /// `sole_z`: the limbs' kinematic sole heights there (in their trunk segments' frames),
+    /// where the caller has them.
     fn offsets(
         &self,
         kg: &Kgts,
         sigma: f64,
         angles: &[f64; 21],
+        tc: [f64; 4],
         cached: bool,
+        sole_z: Option<&[f64; 4]>,
     ) -> (f64, f64, [f64; 4]) {
-        let tc = kg.trunk_at(sigma);
         let tuck = tc[3].to_radians();
         let mut d = [0.0; 4];
         for (k, dk) in d.iter_mut().enumerate() {
@@ -376,7 +392,10 @@ impl Planter {
                 let s = smoothstep((sigma - lift) / (end - lift).max(1e-9));
                 e_lift + (e_end - e_lift) * s
             } else {
-                self.sole_height_at_rest(k, angles, tuck)
+                match sole_z {
+                    Some(z) => self.z_rest + z[k],
+                    None => self.sole_height_at_rest(k, angles, tuck),
+                }
             };
             *dk = 0.0 - h; // flat ground
         }
@@ -446,7 +465,7 @@ impl Planter {
         angles: &[f64; 21],
         root_x: f64,
     ) -> (Mat3, Vec3, f64, f64, f64, f64) {
-        let (fore, hind, tc) = self.offsets(kg, sigma, angles, false);
+        let (fore, hind, tc) = self.offsets(kg, sigma, angles, kg.trunk_at(sigma), false, None);
         self.trunk_from(fore, hind, &tc, root_x)
     }
 
@@ -575,7 +594,20 @@ impl Planter {
                 1.0
             };
         }
-        let (fore, hind, tc) = self.offsets(kg, sigma, angles, true);
+        // every limb's kinematic chain once: the trunk's offsets and the solves start from it
+        let tc = kg.trunk_at(sigma);
+        let tuck = tc[3].to_radians();
+        let mut kin = [([(0.0, 0.0); 8], (0.0, (0.0, 0.0))); 4];
+        let mut qcs = [[0.0; 8]; 4];
+        let mut sole_z = [0.0; 4];
+        for k in 0..4 {
+            let n = self.chains[k].rest.len();
+            self.limb_q(k, angles, &mut qcs[k][..n]);
+            let base = self.root_in_thoracic(k, tuck);
+            kin[k].1 = chain_points(&self.chains[k], base, &qcs[k][..n], &mut kin[k].0[..n]);
+            sole_z[k] = kin[k].1 .1 .1;
+        }
+        let (fore, hind, tc) = self.offsets(kg, sigma, angles, tc, true, Some(&sole_z));
         let free = self.trunk_from(fore, hind, &tc, root_x);
         let (r, p, heave, pitch, roll, tuck) = if st.enabled {
             // two passes: the second takes up what the first pass's pitch change moved
@@ -610,13 +642,12 @@ impl Planter {
         for (k, &plant) in plants.iter().enumerate() {
             let (_, lift, end) = cycles[k];
             let n = self.chains[k].rest.len();
-            let mut qc = [0.0; 8];
-            self.limb_q(k, angles, &mut qc[..n]);
+            let qc = qcs[k];
             // the kinematic sole with the planted trunk now; and with the trunk the plants
             // are taken from, where the coming touchdown's plant will be
             let base = self.root_in_thoracic(k, tuck);
-            let mut joints = [(0.0, 0.0); 8];
-            let (a_kin, sole) = chain_points(&self.chains[k], base, &qc[..n], &mut joints[..n]);
+            let (joints, first) = kin[k];
+            let (a_kin, sole) = first;
             let kin = self.sole_to_world(k, &r, p, sole);
             let fk = self.sole_to_world(k, &free.0, free.1, sole);
             let stance = sigma < lift;
@@ -651,7 +682,16 @@ impl Planter {
             let lx = r[0][0] * rel[0] + r[1][0] * rel[1] + r[2][0] * rel[2];
             let lz = r[0][2] * rel[0] + r[1][2] * rel[1] + r[2][2] * rel[2];
             let mut qs = qc;
-            solve_limb(c, base, &mut qs[..n], (lx, lz), aim - pitch_w, st);
+            solve_limb(
+                c,
+                base,
+                &mut qs[..n],
+                (lx, lz),
+                aim - pitch_w,
+                st,
+                joints,
+                first,
+            );
             for (b, d) in c.dofs.iter().enumerate() {
                 if let Some(dof) = d {
                     q[*dof] = qs[b];
