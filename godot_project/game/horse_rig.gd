@@ -1,11 +1,16 @@
 ## The horse as a tree of Node3D bones (one per library bone, parented like the skeleton) with
 ## meshes from the skeleton geometry: capsules and boxes in each bone's frame (Godot axes,
 ## native/API.md). The native runtime poses it with `apply_to_nodes(rig.nodes)`.
-## Looks: a bay horse. The trunk's boxes are drawn as rounded pills of the box's size; limb
-## capsules keep their length and place but get a role-based visual radius (never thinner
-## than the model's), since the model's 3.3 cm capsules read as sticks on screen. Mane, tail,
-## ears and eyes are decoration on the neck, sacral and head bones.
+## Looks: the smooth skinned body of `muybridge export gltf` (data/horse_body.glb, read at run
+## time with GLTFDocument) when the project has one: its Skeleton3D follows the bone nodes
+## (`sync_body`, after every `apply_to_nodes`). Without it, or for another morphology (its
+## bones must match the body's by name), the capsule horse: the trunk's boxes drawn as rounded
+## pills of the box's size; limb capsules keep their length and place but get a role-based
+## visual radius (never thinner than the model's), since the model's 3.3 cm capsules read as
+## sticks on screen; mane, tail, ears and eyes as decoration on the neck, sacral and head bones.
 extends Node3D
+
+const BODY := "res://data/horse_body.glb"
 
 const LIMBS := ["FL", "FR", "HL", "HR"]
 ## visual capsule radius per role (m); the model's radius is the minimum
@@ -25,6 +30,8 @@ var _tail: Node3D
 var _hooves: Array = []  # hoof bone index per limb (FL FR HL HR)
 var _hoof_sole := []  # sole centre in the hoof bone's frame, per limb
 var _hoof_corners := []  # the sole's four corners in the hoof bone's frame, per limb
+var _skeleton: Skeleton3D  # the skinned body's, when shown
+var _skeleton_bone := []  # its bone index per node
 
 
 func build(bone_list: Array) -> void:
@@ -59,6 +66,72 @@ func build(bone_list: Array) -> void:
 					corners.append(g.center + Vector3(dx * g.size.x, -0.5 * g.size.y, dz * g.size.z))
 		_hoof_corners.append(corners)
 	_decorate()
+	_use_body(BODY)
+
+
+## The skinned body in place of the capsules, if `path` has one whose bones are ours.
+func _use_body(path: String) -> void:
+	_skeleton = null
+	_skeleton_bone.clear()
+	if not FileAccess.file_exists(path):
+		return
+	var doc := GLTFDocument.new()
+	var state := GLTFState.new()
+	if doc.append_from_file(path, state) != OK:
+		push_warning("horse_rig: cannot read %s; showing the capsule horse" % path)
+		return
+	var scene := doc.generate_scene(state)
+	var skel := _first_of(scene, "Skeleton3D") as Skeleton3D
+	var map := []
+	for b in bones:
+		map.append(skel.find_bone(b.name) if skel != null else -1)
+	if skel == null or map.has(-1):
+		push_warning("horse_rig: %s does not fit this skeleton; showing the capsule horse" % path)
+		scene.free()
+		return
+	for player in scene.find_children("*", "AnimationPlayer", true, false):
+		player.queue_free()  # the runtime poses the horse, not the file's clips
+	scene.name = "Body"
+	# the coat is the mesh's vertex colour (linear, glTF COLOR_0) under a rough, plain material
+	var coat := StandardMaterial3D.new()
+	coat.vertex_color_use_as_albedo = true
+	coat.roughness = 0.85
+	coat.metallic_specular = 0.2  # a coat, not a wet surface: little sky in it
+	for mi in scene.find_children("*", "MeshInstance3D", true, false):
+		mi.material_override = coat
+	add_child(scene)
+	_skeleton = skel
+	_skeleton_bone = map
+	for n in nodes:
+		for mi in n.find_children("*", "MeshInstance3D", true, false):
+			mi.visible = false
+	sync_body()
+
+
+## Whether the skinned body is shown (else the capsules).
+func has_body() -> bool:
+	return _skeleton != null
+
+
+## Pose the skinned body as the bone nodes are posed now.
+func sync_body() -> void:
+	if _skeleton == null:
+		return
+	for i in nodes.size():
+		var t: Transform3D = nodes[i].transform
+		var b: int = _skeleton_bone[i]
+		_skeleton.set_bone_pose_position(b, t.origin)
+		_skeleton.set_bone_pose_rotation(b, t.basis.get_rotation_quaternion())
+
+
+static func _first_of(node: Node, cls: String) -> Node:
+	if node.is_class(cls):
+		return node
+	for c in node.get_children():
+		var f := _first_of(c, cls)
+		if f != null:
+			return f
+	return null
 
 
 func bone_node(name: String) -> Node3D:

@@ -203,6 +203,7 @@ func _process(delta: float) -> void:
 		_finish(0)
 		return
 	runtime.apply_to_nodes(rig.nodes)
+	rig.sync_body()
 	frame = runtime.get_frame()
 	_follow_changes()
 	_show(t)

@@ -20,11 +20,19 @@ def register_export(export_sub: argparse._SubParsersAction) -> None:
                     "baked KGTS plan and a physics recording as animated rigid Xforms. The "
                     "stage is checked after writing. Layout: usd/README.md.")
     p.add_argument("--out", type=Path, required=True, help="file to write (.usda, .usdc, .usd)")
+    p.add_argument("--record", type=Path, metavar="SIM.npz",
+                   help="physics recording (muybridge simulate --record) as rigid Xforms")
+    add_clip_arguments(p)
+    p.add_argument("--no-geometry", action="store_true", help="skeleton and animations only")
+    add_json_flag(p)
+    p.set_defaults(handler=run_usd)
+
+
+def add_clip_arguments(p: argparse.ArgumentParser) -> None:
+    """The clips to export (`export usd` and `export gltf`)."""
     p.add_argument("--plan", type=Path, metavar="PLAN",
                    help="bake this KGTS plan file (Table 10.2 format, e.g. "
                         "data/plans/table_10_2.toml) as the 'plan' animation")
-    p.add_argument("--record", type=Path, metavar="SIM.npz",
-                   help="physics recording (muybridge simulate --record) as rigid Xforms")
     p.add_argument("--gaits", default="walk,trot,canter,gallop",
                    help="comma-separated gaits to export one cycle of (default: all four)")
     p.add_argument("--default", metavar="CLIP",
@@ -37,23 +45,12 @@ def register_export(export_sub: argparse._SubParsersAction) -> None:
     p.add_argument("--adjuster-dir", type=Path, metavar="DIR",
                    help="gait adjusters (default: data/gaits/adjusters)")
     p.add_argument("--no-adjusters", action="store_true", help="export the unadjusted motion")
-    p.add_argument("--no-geometry", action="store_true", help="skeleton and animations only")
-    add_json_flag(p)
-    p.set_defaults(handler=run_usd)
 
 
-def run_usd(args: argparse.Namespace) -> CommandResult:
+def clips_from_arguments(args: argparse.Namespace):  # type: ignore[no-untyped-def]
+    """(skeleton, clips, default clip name) from `add_clip_arguments`' options."""
     from ..errors import ConfigError
-    from ..export.usd import (
-        CYCLE_FROUDE,
-        UsdExportError,
-        check_usd,
-        gait_cycle_clip,
-        kgts_data,
-        plan_clip,
-        read_recording,
-        write_usd,
-    )
+    from ..export.usd import CYCLE_FROUDE, gait_cycle_clip, kgts_data, plan_clip
     from ..model import DEFAULT_MODEL, load_skeleton
     from ..motion.gaitdata import NATURAL_GAITS, load_adjuster, load_gait_motion
 
@@ -81,9 +78,16 @@ def run_usd(args: argparse.Namespace) -> CommandResult:
         clips.append(plan_clip(skeleton, args.plan, fps=args.fps, data=data))
     if not clips:
         raise ConfigError("nothing to export", hint="give --gaits or --plan")
-    recording = read_recording(args.record, skeleton) if args.record else None
     default = args.default or ("plan" if args.plan else "trot" if "trot" in gaits
                                else clips[0].name)
+    return skeleton, clips, default
+
+
+def run_usd(args: argparse.Namespace) -> CommandResult:
+    from ..export.usd import UsdExportError, check_usd, read_recording, write_usd
+
+    skeleton, clips, default = clips_from_arguments(args)
+    recording = read_recording(args.record, skeleton) if args.record else None
     summary = write_usd(args.out, skeleton, clips, default_clip=default, recording=recording,
                         fps=args.fps, geometry=not args.no_geometry)
     check = check_usd(args.out)

@@ -1,0 +1,1 @@
+"""The horse's skinned body mesh (implicit surface, marching cubes, skin weights)."""
