@@ -122,7 +122,16 @@ if errs=$(our_errors "$out/tests.log"); then :; else
     fail "SCRIPT ERROR or ERROR naming res:// during the tests"
 fi
 
-# 4. Screenshots under Xvfb with OpenGL (Mesa llvmpipe); a blank frame fails. The main scene to
+# 4. The addon in an empty project (tools/addon-test.sh: the README's snippet and a plan).
+if "$here/tools/addon-test.sh" > "$out/addon.log" 2>&1; then
+    passed=$((passed + 1))
+    grep -E '^addon' "$out/addon.log" >&2 || true
+else
+    cat "$out/addon.log" >&2
+    fail "the addon in an empty project (tools/addon-test.sh)"
+fi
+
+# 5. Screenshots under Xvfb with OpenGL (Mesa llvmpipe); a blank frame fails. The main scene to
 #    screenshot.png, the herd scene (scenes/herd.tscn, thesis 9.2.5) to herd.png.
 # screenshot NAME SCENE [FRAMES]
 screenshot_scene() {

@@ -4,7 +4,7 @@
 extends "res://tests/test_case.gd"
 
 const LIBRARY := "res://data/horse.gaits.json"
-const HorseRig := preload("res://game/horse_rig.gd")
+const HorseRig := preload("res://addons/muybridge/horse_rig.gd")
 
 
 func test_the_rig_shows_the_skinned_body_posed_like_its_bones() -> void:

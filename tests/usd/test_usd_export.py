@@ -199,24 +199,29 @@ def test_world_transforms_and_skinned_hooves_follow_fk(exported, sk):
     body = stage.GetPrimAtPath("/Horse/Body")
     skinning = cache.GetSkinningQuery(body)
     rest_points = UsdGeom.Mesh(body).GetPointsAttr().Get()
-    joint_idx = np.asarray(UsdSkel.BindingAPI(body).GetJointIndicesPrimvar().Get())
+    joint_idx = np.asarray(UsdSkel.BindingAPI(body).GetJointIndicesPrimvar().Get()).reshape(-1, 4)
     hoof = sk.bone_index("HR_hoof")
+    rigid = joint_idx[:, 0] == hoof
+    bind = kin.rest_pose().matrices()[hoof]
     for k in (0, 5, 11):
         world = q.ComputeJointWorldTransforms(UsdGeom.XformCache(Usd.TimeCode(k)))
         want = clip.world[k]
         got = np.array([np.array(m).T for m in world])
         assert np.abs(got - want).max() < 2e-6
-        # skinned points of the HR hoof box: its sole corners are where FK puts them
+        # skinned points of the HR hoof: carried rigidly by the hoof joint as FK puts it,
+        # never below its sole (the hoof box's bottom, rounded at the edges)
         pts = pxr.Vt.Vec3fArray(rest_points)
         skinning.ComputeSkinnedPoints(q.ComputeSkinningTransforms(Usd.TimeCode(k)), pts,
                                       Usd.TimeCode(k))
-        pts = np.asarray(pts)[joint_idx == hoof]
+        pts = np.asarray(pts)[rigid]
+        rel = want[hoof] @ np.linalg.inv(bind)
+        rest = np.asarray(rest_points)[rigid]
+        assert np.abs(pts - (rest @ rel[:3, :3].T + rel[:3, 3])).max() < 1e-5
         pose = kin.forward(np.zeros(sk.n_dof), None)
         pose.rotations[hoof] = want[hoof, :3, :3]
         pose.origins[hoof] = want[hoof, :3, 3]
         sole = kin.hoof_sole(pose)[3]
-        for corner in sole:
-            assert np.linalg.norm(pts - corner, axis=1).min() < 1e-5
+        assert pts[:, 2].min() >= sole[:, 2].min() - 1e-5
 
 
 def test_weights_are_normalised_rigid_and_in_range(exported):
@@ -224,9 +229,11 @@ def test_weights_are_normalised_rigid_and_in_range(exported):
     b = UsdSkel.BindingAPI(stage.GetPrimAtPath("/Horse/Body"))
     w = np.asarray(b.GetJointWeightsPrimvar().Get())
     idx = np.asarray(b.GetJointIndicesPrimvar().Get())
-    assert b.GetJointIndicesPrimvar().GetElementSize() == 1
-    assert np.all(w == 1.0) and idx.min() == 0 and idx.max() == 26
-    assert len(idx) == len(UsdGeom.Mesh(stage.GetPrimAtPath("/Horse/Body")).GetPointsAttr().Get())
+    assert b.GetJointIndicesPrimvar().GetElementSize() == 4
+    assert np.allclose(w.reshape(-1, 4).sum(axis=1), 1.0, atol=1e-6)
+    assert idx.min() == 0 and idx.max() == 26
+    assert len(idx) == 4 * len(
+        UsdGeom.Mesh(stage.GetPrimAtPath("/Horse/Body")).GetPointsAttr().Get())
 
 
 # ----------------------------------------------------------------- checks that can fail

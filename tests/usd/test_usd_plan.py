@@ -103,7 +103,9 @@ def test_plan_channels_follow_the_plan(baked):
 def test_usd_hooves_are_where_the_reference_plants_them(baked):
     """The stage read back as the realism measure reads it: the hoof boxes' sole centres
     within 1 mm of the reference's planted ones, the skinned mesh's lowest hoof vertex within
-    1 mm of the reference hoof height, the contact channels the KGTS's flags."""
+    1 mm of the reference hoof height in stance (the sole flat on the ground) and never below
+    it (the body's hoof is the hoof box with rounded edges: a tilted swinging hoof's lowest
+    vertex is above the box's corner), the contact channels the KGTS's flags."""
     from muybridge.export.usd import usd_hoof_track
     from muybridge.model import Kinematics
     from muybridge.model.hoof import hoof_points
@@ -114,5 +116,7 @@ def test_usd_hooves_are_where_the_reference_plants_them(baked):
     world = Kinematics(sk).forward(planted.q, planted.root).matrices()
     centres, heights = hoof_points(sk, world)
     assert np.abs(d["sole"] - centres).max() < 1e-3
-    assert np.abs(d["height"] - heights).max() < 1e-3
-    np.testing.assert_array_equal(d["contact"], kgts.sample(d["time"]).contact)
+    contact = kgts.sample(d["time"]).contact
+    assert np.abs(d["height"] - heights)[contact].max() < 1e-3
+    assert (d["height"] - heights).min() > -1e-3
+    np.testing.assert_array_equal(d["contact"], contact)

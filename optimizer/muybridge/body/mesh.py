@@ -149,6 +149,18 @@ def distance_grid(prims, axes: list[np.ndarray], step: int = 4) -> np.ndarray:
     return field
 
 
+_CACHE: dict[tuple, BodyMesh] = {}
+
+
+def cached_body(skeleton: Skeleton, coat: str = "bay") -> BodyMesh:
+    """`build_body` at the defaults, once per skeleton and coat in a process (exports of
+    several files, and the tests, mesh each body once)."""
+    key = (skeleton.name, tuple(skeleton.bones), tuple(skeleton.joints), coat)
+    if key not in _CACHE:
+        _CACHE[key] = build_body(skeleton, coat=coat)
+    return _CACHE[key]
+
+
 def skin_weights(skeleton: Skeleton, prims, verts: np.ndarray, falloff: float
                  ) -> tuple[np.ndarray, np.ndarray]:
     """(joints, weights), (V, 4) each: module doc."""

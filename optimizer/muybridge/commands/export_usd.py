@@ -13,10 +13,11 @@ from . import CommandResult, add_json_flag
 
 def register_export(export_sub: argparse._SubParsersAction) -> None:
     p = export_sub.add_parser(
-        "usd", help="UsdSkel stage: skeleton, skinned capsule/box body, one cycle per gait",
-        description="Write a UsdSkel stage (SkelRoot /Horse, Skeleton, SkelAnimations, rigidly "
-                    "skinned body) with one cycle of each natural gait at its Table 10.2 Froude "
-                    "number (adjusted by data/gaits/adjusters/ when present), optionally a "
+        "usd", help="UsdSkel stage: skeleton, skinned body with its coat, one cycle per gait",
+        description="Write a UsdSkel stage (SkelRoot /Horse, Skeleton, SkelAnimations, the "
+                    "smooth skinned body and its coat material) with one cycle of each "
+                    "natural gait at its Table 10.2 Froude number (adjusted by "
+                    "data/gaits/adjusters/ when present), optionally a "
                     "baked KGTS plan and a physics recording as animated rigid Xforms. The "
                     "stage is checked after writing. Layout: usd/README.md.")
     p.add_argument("--out", type=Path, required=True, help="file to write (.usda, .usdc, .usd)")
@@ -111,7 +112,7 @@ def run_usd(args: argparse.Namespace) -> CommandResult:
                      f"{c['end']:>7.2f}  {'yes' if c.get('adjusted') else 'no'}")
     if summary["mesh"]:
         lines.append(f"body mesh: {summary['mesh']['points']} points, "
-                     f"{summary['mesh']['faces']} faces, rigidly skinned")
+                     f"{summary['mesh']['faces']} triangles, skinned (<= 4 joints a vertex)")
     if recording is not None:
         r = summary["recording"]
         lines.append(f"physics recording: {r['bodies']} rigid bodies, {r['duration_s']:.2f} s "

@@ -8,7 +8,8 @@ Layout of an exported stage (`usd/README.md` has the full description)::
       Animations/             Scope
         walk trot canter gallop   SkelAnimation: one cycle of each gait
         plan                      SkelAnimation: a baked KGTS plan run (with --plan)
-      Body                    Mesh: capsules and boxes of every bone, rigidly skinned
+      Body                    Mesh: the smooth skinned body (muybridge.body), coat material
+      Materials/coat          UsdPreviewSurface, diffuse = the displayColor primvar
     /PhysicsRecording         Xform (with --record): one animated Xform per body
       <bone>/geom             Mesh in the body's frame
 
@@ -60,6 +61,7 @@ ROOT_PRIM = "/Horse"
 SKELETON_PRIM = "/Horse/Skeleton"
 ANIMATIONS_PRIM = "/Horse/Animations"
 BODY_PRIM = "/Horse/Body"
+MATERIAL_PRIM = "/Horse/Materials/coat"
 RECORDING_PRIM = "/PhysicsRecording"
 VARIANT_SET = "animation"
 #: The physics recording is placed this far to the horse's right (-y), beside the kinematic
@@ -587,38 +589,53 @@ def write_usd(
 
 
 def _write_body(stage: Any, skeleton: Skeleton, rest_world: np.ndarray) -> tuple[int, int]:
-    """One mesh of every bone's shape at the bind pose, each vertex bound to its bone."""
-    from pxr import Gf, Sdf, UsdGeom, UsdSkel, Vt
+    """The smooth skinned body (`muybridge.body`) at the bind pose, up to 4 joints a vertex,
+    with a UsdPreviewSurface whose diffuse colour reads the coat (displayColor primvar), so
+    Blender and usdview render it coloured."""
+    from pxr import Gf, Sdf, UsdGeom, UsdShade, UsdSkel, Vt
 
-    points, counts, indices, joint_idx, colours = [], [], [], [], []
-    base = 0
-    for i, b in enumerate(skeleton.bones):
-        local, faces = bone_mesh(skeleton, b.name)
-        world = local @ rest_world[i, :3, :3].T + rest_world[i, :3, 3]
-        points.append(world)
-        for f in faces:
-            counts.append(len(f))
-            indices.extend(base + k for k in f)
-            colours.append(_colour(skeleton, b.name))
-        joint_idx.extend([i] * len(local))
-        base += len(local)
-    pts = np.concatenate(points)
+    from ..body.mesh import cached_body
+
+    body = cached_body(skeleton)
+    pts = body.vertices
     mesh = UsdGeom.Mesh.Define(stage, BODY_PRIM)
     mesh.CreatePointsAttr(Vt.Vec3fArray.FromNumpy(pts.astype(np.float32)))
-    mesh.CreateFaceVertexCountsAttr(Vt.IntArray(counts))
-    mesh.CreateFaceVertexIndicesAttr(Vt.IntArray(indices))
+    mesh.CreateFaceVertexCountsAttr(Vt.IntArray([3] * len(body.faces)))
+    mesh.CreateFaceVertexIndicesAttr(Vt.IntArray(body.faces.reshape(-1).tolist()))
+    mesh.CreateNormalsAttr(Vt.Vec3fArray.FromNumpy(body.normals.astype(np.float32)))
+    mesh.SetNormalsInterpolation(UsdGeom.Tokens.vertex)
     mesh.CreateSubdivisionSchemeAttr(UsdGeom.Tokens.none)
     mesh.CreateOrientationAttr(UsdGeom.Tokens.rightHanded)
     lo, hi = pts.min(axis=0), pts.max(axis=0)
     mesh.CreateExtentAttr(Vt.Vec3fArray([Gf.Vec3f(*lo.tolist()), Gf.Vec3f(*hi.tolist())]))
-    colour = mesh.CreateDisplayColorPrimvar(UsdGeom.Tokens.uniform)
-    colour.Set(Vt.Vec3fArray([Gf.Vec3f(*c) for c in colours]))
+    # the coat: linear RGB per vertex, as displayColor is
+    colour = mesh.CreateDisplayColorPrimvar(UsdGeom.Tokens.vertex)
+    colour.Set(Vt.Vec3fArray.FromNumpy(body.colours.astype(np.float32)))
+    UsdGeom.PrimvarsAPI(mesh).CreatePrimvar(
+        "st", Sdf.ValueTypeNames.TexCoord2fArray, UsdGeom.Tokens.vertex).Set(
+        Vt.Vec2fArray.FromNumpy(body.uvs.astype(np.float32)))
     binding = UsdSkel.BindingAPI.Apply(mesh.GetPrim())
     binding.CreateSkeletonRel().SetTargets([Sdf.Path(SKELETON_PRIM)])
-    binding.CreateJointIndicesPrimvar(False, 1).Set(Vt.IntArray(joint_idx))
-    binding.CreateJointWeightsPrimvar(False, 1).Set(Vt.FloatArray([1.0] * len(joint_idx)))
+    k = body.joints.shape[1]
+    binding.CreateJointIndicesPrimvar(False, k).Set(Vt.IntArray(body.joints.reshape(-1).tolist()))
+    binding.CreateJointWeightsPrimvar(False, k).Set(
+        Vt.FloatArray(body.weights.reshape(-1).astype(np.float32).tolist()))
     binding.CreateGeomBindTransformAttr(Gf.Matrix4d(1.0))
-    return len(pts), len(counts)
+    # the material: a rough, non-metallic surface coloured by the primvar
+    material = UsdShade.Material.Define(stage, MATERIAL_PRIM)
+    shader = UsdShade.Shader.Define(stage, f"{MATERIAL_PRIM}/PreviewSurface")
+    shader.CreateIdAttr("UsdPreviewSurface")
+    reader = UsdShade.Shader.Define(stage, f"{MATERIAL_PRIM}/CoatColour")
+    reader.CreateIdAttr("UsdPrimvarReader_float3")
+    reader.CreateInput("varname", Sdf.ValueTypeNames.String).Set("displayColor")
+    reader.CreateOutput("result", Sdf.ValueTypeNames.Float3)
+    shader.CreateInput("diffuseColor", Sdf.ValueTypeNames.Color3f).ConnectToSource(
+        reader.ConnectableAPI(), "result")
+    shader.CreateInput("roughness", Sdf.ValueTypeNames.Float).Set(0.8)
+    shader.CreateInput("metallic", Sdf.ValueTypeNames.Float).Set(0.0)
+    material.CreateSurfaceOutput().ConnectToSource(shader.ConnectableAPI(), "surface")
+    UsdShade.MaterialBindingAPI.Apply(mesh.GetPrim()).Bind(material)
+    return len(pts), len(body.faces)
 
 
 def _write_recording(stage: Any, skeleton: Skeleton, rec: Recording, fps: float) -> float:

@@ -1,7 +1,8 @@
 //! Where a herd frame's time goes (no Godot): `cargo run --release --example herd_profile
 //! [spawn|advance|rotations|world|general] [unplanted]` runs 300 frames of 1000 horses doing
 //! up to that step, planted (the library's planting settings) or not, and prints the median
-//! and 10th-percentile frame (the latter steadier on a shared machine).
+//! and 10th-percentile frame (the latter steadier on a shared machine). ITER=n overrides the
+//! limb solver's iterations (what the solve costs: n = 0 plants without solving).
 use std::path::Path;
 use std::sync::Arc;
 use std::time::Instant;
@@ -15,6 +16,9 @@ fn main() {
     let mut lib = Library::load(&path).expect("library");
     if std::env::args().nth(2).as_deref() == Some("unplanted") {
         lib.settings.planting.enabled = false;
+    }
+    if let Ok(n) = std::env::var("ITER") {
+        lib.settings.planting.iterations = n.parse().unwrap();
     }
     let lib = Arc::new(lib);
     let n = 1000;

@@ -7,6 +7,8 @@
 //! keep values that are constant over a limb's cycle (its plant, its offsets at lift-off and
 //! at the cycle's end), keyed by the cycle's touchdown stage.
 
+use std::sync::Arc;
+
 use crate::kgts::Kgts;
 use crate::library::{Geometry, PlantSettings, Skeleton, LIMBS};
 use crate::pose::{sin_cos, Mat3, Vec3};
@@ -212,7 +214,9 @@ struct Cycle {
 /// Plants one horse's frames (`Planter` in kgts/planting.py).
 #[derive(Debug, Clone)]
 pub struct Planter {
-    pub chains: Vec<LimbChain>,
+    /// the limbs' chains: the skeleton's, shared by every planter cloned from this one (a
+    /// herd's planters read one copy, which stays in cache)
+    pub chains: Arc<Vec<LimbChain>>,
     z_rest: f64,
     lumbosacral: Option<usize>,
     sacral: Option<((f64, f64), f64)>,
@@ -284,7 +288,7 @@ impl Planter {
             .find(|j| j.name == "trunk_lumbosacral")
             .map(|j| j.dofs[0].index);
         let mut p = Planter {
-            chains,
+            chains: Arc::new(Vec::new()),
             z_rest: sk.rest_root_position[2],
             lumbosacral,
             sacral,
@@ -294,7 +298,7 @@ impl Planter {
             n_dof: sk.dof_order.len(),
             cache: [None; 4],
         };
-        for c in p.chains.iter_mut() {
+        for c in chains.iter_mut() {
             c.slots = c
                 .dofs
                 .iter()
@@ -311,6 +315,7 @@ impl Planter {
                 })
                 .collect();
         }
+        p.chains = Arc::new(chains);
         let r: Vec<f64> = (0..4).map(|k| p.root_in_thoracic(k, 0.0).0).collect();
         p.x_fore = (r[0] + r[1]) / 2.0;
         p.x_hind = (r[2] + r[3]) / 2.0;

@@ -11,6 +11,8 @@
 extends Node3D
 
 const BODY := "res://data/horse_body.glb"
+## the skinned body to show (a `muybridge export gltf` file); "" or a missing file: capsules
+var body_path := BODY
 
 const LIMBS := ["FL", "FR", "HL", "HR"]
 ## visual capsule radius per role (m); the model's radius is the minimum
@@ -66,14 +68,14 @@ func build(bone_list: Array) -> void:
 					corners.append(g.center + Vector3(dx * g.size.x, -0.5 * g.size.y, dz * g.size.z))
 		_hoof_corners.append(corners)
 	_decorate()
-	_use_body(BODY)
+	_use_body(body_path)
 
 
 ## The skinned body in place of the capsules, if `path` has one whose bones are ours.
 func _use_body(path: String) -> void:
 	_skeleton = null
 	_skeleton_bone.clear()
-	if not FileAccess.file_exists(path):
+	if path == "" or not FileAccess.file_exists(path):
 		return
 	var doc := GLTFDocument.new()
 	var state := GLTFState.new()

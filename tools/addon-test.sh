@@ -1,0 +1,119 @@
+#!/usr/bin/env bash
+# The Godot addon in an empty project, with nothing else from this repository: package it
+# (tools/package-addon.sh), import the project headless, then run README.md's "use the horse
+# in your own game" script as written and a plan through KgtsHorse (res://addon_test.gd,
+# written below). Exit 0 when it all works; needs the native library built.
+set -euo pipefail
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+godot=$("$here/tools/setup-godot.sh")
+proj=$(mktemp -d)
+trap 'rm -rf "$proj"' EXIT
+"$here/tools/package-addon.sh" "$proj" >/dev/null
+cat > "$proj/project.godot" <<'CFG'
+config_version=5
+
+[application]
+
+config/name="Muybridge addon test"
+
+[editor_plugins]
+
+enabled=PackedStringArray("res://addons/muybridge/plugin.cfg")
+CFG
+# the README's snippet, as written
+python3 - "$here/README.md" "$proj/main.gd" <<'PY'
+import re, sys
+text = open(sys.argv[1]).read()
+m = re.search(r"<!-- addon-snippet[^>]*-->\n```gdscript\n(.*?)```", text, re.S)
+if not m:
+    sys.exit("addon-test: README.md has no addon-snippet block")
+lines = m.group(1).strip().splitlines()
+if len([ln for ln in lines if ln.strip()]) > 15:
+    sys.exit(f"addon-test: the README snippet has more than 15 lines of code")
+open(sys.argv[2], "w").write(m.group(1))
+PY
+cat > "$proj/plan.toml" <<'PLAN'
+[[step]]
+gait = "walk"
+froude = 1.0
+cycles = 2
+
+[[step]]
+gait = "trot"
+froude = 2.0
+cycles = 3
+PLAN
+cat > "$proj/addon_test.gd" <<'GD'
+extends SceneTree
+# Run with --fixed-fps 60: every frame is 1/60 s of the horses' clocks (their own _process).
+# 1. the README scene for 4 s: a trotting horse at the library's trot speed, signals, a
+#    skinned body; 2. a plan through KgtsHorse.play_plan: walk then trot, to its end.
+var scene: Node3D
+var frames := 0
+var gaits := []
+var footfalls := 0
+var phase := 1
+var planned: KgtsHorse
+var plan_gaits := []
+
+func _initialize() -> void:
+	scene = Node3D.new()
+	scene.set_script(load("res://main.gd"))
+	root.add_child(scene)
+	scene.horse.gait_changed.connect(func(g): gaits.append(g))
+	scene.horse.footfall.connect(func(_l, _p): footfalls += 1)
+
+func _fail(msg: String) -> bool:
+	printerr("addon_test: FAIL: " + msg)
+	quit(1)
+	return true
+
+func _process(_delta: float) -> bool:
+	frames += 1
+	if phase == 1:
+		if frames < 240:
+			return false
+		var h: KgtsHorse = scene.horse
+		if h.error != "":
+			return _fail(h.error)
+		if not gaits.has("trot"):
+			return _fail("no gait_changed(trot): %s" % [gaits])
+		if footfalls < 8:
+			return _fail("%d footfalls in 4 s of trot" % footfalls)
+		var v: float = h.get_frame().get("velocity", 0.0)
+		if v < 3.0 or absf(h.distance() - 4.0 * v) > 0.5:
+			return _fail("travelled %.2f m in 4 s of trot at %.2f m/s" % [h.distance(), v])
+		var skins := h.find_children("*", "MeshInstance3D", true, false).filter(
+			func(m): return m.visible and m.skin != null)
+		if skins.size() != 1:
+			return _fail("the horse shows %d skinned meshes" % skins.size())
+		print("addon_test: README scene: gaits %s, %d footfalls, %.1f m" % [gaits, footfalls, h.distance()])
+		planned = KgtsHorse.new()
+		root.add_child(planned)
+		planned.gait_changed.connect(func(g): plan_gaits.append(g))
+		if not planned.play_plan("res://plan.toml"):
+			return _fail("play_plan: " + planned.error)
+		phase = 2
+		return false
+	if planned.is_plan_finished():
+		if not (plan_gaits.has("walk") and plan_gaits.has("trot")):
+			return _fail("the plan showed gaits %s" % [plan_gaits])
+		print("addon_test: plan: gaits %s, %.1f m, ok" % [plan_gaits, planned.distance()])
+		quit(0)
+		return true
+	if frames > 60 * 60:
+		return _fail("the plan did not finish in 60 s")
+	return false
+GD
+mkdir -p "$proj/.godot"
+echo "res://addons/muybridge/muybridge.gdextension" > "$proj/.godot/extension_list.cfg"
+timeout 300 "$godot" --headless --path "$proj" --import > "$proj/import.log" 2>&1 || { cat "$proj/import.log" >&2; echo "addon-test: import failed" >&2; exit 1; }
+rc=0
+timeout 300 "$godot" --headless --fixed-fps 60 --path "$proj" -s res://addon_test.gd > "$proj/run.log" 2>&1 || rc=$?
+grep -E "addon_test|SCRIPT ERROR|ERROR: .*res://" "$proj/run.log" >&2 || true
+if [ "$rc" != 0 ] || grep -q "SCRIPT ERROR" "$proj/run.log"; then
+    tail -30 "$proj/run.log" >&2
+    echo "addon-test: FAIL" >&2
+    exit 1
+fi
+echo "addon-test: ok"
