@@ -42,7 +42,10 @@ def main(argv: list[str] | None = None) -> int:
         t = (a.skip + k * a.every) / a.fps
         draw.text((x + 6, y + h + 3), f"t = {t:.2f} s", fill=(200, 200, 200))
     a.out.parent.mkdir(parents=True, exist_ok=True)
-    sheet.save(a.out, optimize=True)
+    if a.out.suffix.lower() in (".jpg", ".jpeg"):
+        sheet.save(a.out, quality=85, optimize=True)
+    else:
+        sheet.save(a.out, optimize=True)
     print(f"contact_sheet: {len(files)} frames -> {a.out} ({sheet.width}x{sheet.height})")
     return 0
 
