@@ -97,3 +97,65 @@ def test_the_game_body_is_the_current_one():
     assert len(fresh.vertices) == len(back.vertices), \
         "stale: muybridge export gltf --out godot_project/data/horse_body.glb --gaits trot"
     assert np.abs(fresh.vertices @ C.T - back.vertices).max() < 1e-5
+
+
+def segment_volumes(m, vertices: np.ndarray, centres: np.ndarray) -> np.ndarray:
+    """Per bone, the volume of the cone from the bone's centre to the triangles all of whose
+    vertices that bone moves most: unchanged when the bone moves rigidly, shrinking where the
+    skin collapses at a joint."""
+    dominant = m.joints[np.arange(len(m.joints)), np.argmax(m.weights, axis=1)]
+    out = np.zeros(len(centres))
+    tri = m.faces
+    owner = dominant[tri]
+    mine = (owner[:, 0] == owner[:, 1]) & (owner[:, 1] == owner[:, 2])
+    for b in range(len(centres)):
+        t = tri[mine & (owner[:, 0] == b)]
+        a, bb, c = (vertices[t[:, k]] - centres[b] for k in range(3))
+        out[b] = np.einsum("ij,ij->i", a, np.cross(bb, c)).sum() / 6.0
+    return out
+
+
+def test_no_segment_loses_more_than_15_percent_at_the_ranges_the_gaits_use():
+    """Every DOF the runtime drives, at the least and the most it reaches in the Table 10.2
+    plan (planted), one at a time: the body's volume, and each free segment's (the neck, the
+    head, the legs from the forearm and gaskin down: not the trunk and the bones buried in its
+    muscles, whose skin is the trunk's too), within 15 % of standing."""
+    from muybridge.body.mesh import bind_transforms
+    from muybridge.export.usd import kgts_data
+    from muybridge.kgts.plan import read_plan, run_plan
+    from muybridge.kgts.planting import Planter
+    from muybridge.model.kinematics import Kinematics
+
+    sk = load_skeleton(DEFAULT_MODEL)
+    m = build_body(sk, voxel=0.02)
+    data = kgts_data(sk)
+    kgts, _, end_sigma = run_plan(data, read_plan(DATA_DIR / "plans/table_10_2.toml"))
+    times = np.linspace(0, kgts.time_of(end_sigma), 600)
+    q = Planter(kgts, sk, data.settings.planting).pose(times).q
+    bind = bind_transforms(sk)
+    kin = Kinematics(sk)
+
+    def centres(pose: np.ndarray) -> np.ndarray:
+        mid = np.array([np.r_[np.asarray(b.axis) * b.length / 2, 1.0] for b in sk.bones])
+        return np.einsum("bij,bj->bi", pose, mid)[:, :3]
+
+    rest = segment_volumes(m, m.vertices, centres(bind))
+    buried = {"thoracic", "sacral", "scapula", "humerus", "femur"}
+    big = np.array([b.role not in buried for b in sk.bones]) & (np.abs(rest) > 1e-5)
+    whole = m.volume()
+    worst = (0.0, "")
+    for d in np.flatnonzero(np.ptp(q, axis=0) > 1e-6):
+        for value in (q[:, d].min(), q[:, d].max()):
+            qq = np.zeros(sk.n_dof)
+            qq[d] = value
+            pose = kin.forward(qq).matrices()
+            moved = m.skinned(bind, pose)
+            assert abs(m.volume(moved) / whole - 1) < 0.15, sk.dof_names()[d]
+            vol = segment_volumes(m, moved, centres(pose))
+            loss = 1 - vol[big] / rest[big]
+            k = int(np.argmax(loss))
+            if loss[k] > worst[0]:
+                worst = (float(loss[k]), f"{sk.dof_names()[d]} at {np.degrees(value):.0f} deg: "
+                         f"{sk.bones[np.flatnonzero(big)[k]].name}")
+    assert worst[0] <= 0.15, f"{worst[0]:.1%} lost: {worst[1]}"
+    print(f"largest segment volume loss {worst[0]:.1%} ({worst[1]})")

@@ -4,8 +4,9 @@ per vertex and linear-blend skinning weights (at most 4 bones a vertex, normalis
 
 Skinning: a vertex's weight for a bone falls off with how much further it is from that bone's
 primitives than from the nearest bone's: exp(-(d_bone - d_min) / falloff), cut at 4 falloffs
-and at the 4 largest. Deep inside one primitive a vertex follows its bone rigidly; in a
-blend (the elbow, the stifle, the neck's base) it moves with both sides.
+and at the 4 largest, and only for the nearest bone and its parent and children. Deep inside
+one primitive a vertex follows its bone rigidly; in a blend (the elbow, the stifle, the neck's
+base) it moves with both sides.
 """
 
 from __future__ import annotations
@@ -169,7 +170,15 @@ def skin_weights(skeleton: Skeleton, prims, verts: np.ndarray, falloff: float
     for p in prims:
         per_bone[:, p.bone] = np.minimum(per_bone[:, p.bone], p.distance(verts))
     rel = per_bone - per_bone.min(axis=1, keepdims=True)
-    w = np.where(rel < 4 * falloff, np.exp(-rel / falloff), 0.0)
+    # only the nearest bone and its neighbours in the skeleton (parent, children) share a
+    # vertex: skin near the chest does not stay with the trunk when the forearm swings
+    index = {b.name: i for i, b in enumerate(skeleton.bones)}
+    parent = np.array([index.get(b.parent, -1) if b.parent else -1 for b in skeleton.bones])
+    near = np.argmin(per_bone, axis=1)
+    bones = np.arange(nb)[None, :]
+    related = (bones == near[:, None]) | (bones == parent[near][:, None]) | \
+        (parent[None, :] == near[:, None])
+    w = np.where(related & (rel < 4 * falloff), np.exp(-rel / falloff), 0.0)
     order = np.argsort(-w, axis=1, kind="stable")[:, :INFLUENCES]
     top = np.take_along_axis(w, order, axis=1)
     top = top / top.sum(axis=1, keepdims=True)
