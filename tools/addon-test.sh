@@ -2,7 +2,8 @@
 # The Godot addon in an empty project, with nothing else from this repository: package it
 # (tools/package-addon.sh), import the project headless, then run README.md's "use the horse
 # in your own game" script as written and a plan through KgtsHorse (res://addon_test.gd,
-# written below). Exit 0 when it all works; needs the native library built.
+# written below), and open a scene with a KgtsHorse in the editor. Exit 0 when it all works;
+# needs the native library built.
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 godot=$("$here/tools/setup-godot.sh")
@@ -116,4 +117,21 @@ if [ "$rc" != 0 ] || grep -q "SCRIPT ERROR" "$proj/run.log"; then
     echo "addon-test: FAIL" >&2
     exit 1
 fi
+# the editor: a scene with a KgtsHorse opens and previews (the node is a @tool, the native
+# classes are tool classes) without an error
+cat > "$proj/horse.tscn" <<'TSCN'
+[gd_scene load_steps=2 format=3]
+
+[ext_resource type="Script" path="res://addons/muybridge/kgts_horse.gd" id="1"]
+
+[node name="Horse" type="Node3D"]
+script = ExtResource("1")
+froude = 3.0
+TSCN
+timeout 300 "$godot" --headless --audio-driver Dummy -e --path "$proj" --quit-after 300 res://horse.tscn > "$proj/editor.log" 2>&1 || true
+if grep -E "SCRIPT ERROR|^ERROR" "$proj/editor.log" >&2; then
+    echo "addon-test: FAIL: errors in the editor with a KgtsHorse in the scene" >&2
+    exit 1
+fi
+echo "addon_test: the editor opens a scene with a KgtsHorse without errors"
 echo "addon-test: ok"

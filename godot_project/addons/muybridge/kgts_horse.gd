@@ -55,11 +55,11 @@ func _ready() -> void:
 		return
 	var lib: Object = ClassDB.instantiate("KgtsLibrary")
 	if not lib.load(ProjectSettings.globalize_path(library)):
-		_fail(lib.last_error())
+		_fail(str(lib.last_error()))
 		return
 	_runtime = ClassDB.instantiate("KgtsRuntime")
 	if not (_runtime.set_library(lib) and _runtime.set_mode(mode) and _runtime.start(froude)):
-		_fail(_runtime.last_error())
+		_fail(str(_runtime.last_error()))
 		return
 	_rig = HorseRig.new()
 	_rig.name = "Rig"
@@ -74,7 +74,7 @@ func play_plan(path: String) -> bool:
 	if _runtime == null:
 		return false
 	if not (_runtime.load_plan(ProjectSettings.globalize_path(path)) and _runtime.start_plan()):
-		_fail(_runtime.last_error())
+		_fail(str(_runtime.last_error()))
 		return false
 	_planned = true
 	return true

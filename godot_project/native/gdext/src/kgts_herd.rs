@@ -8,7 +8,7 @@ use crate::last_error::{LastError, EMPTY_LIBRARY};
 use crate::library::KgtsLibrary;
 
 #[derive(GodotClass)]
-#[class(base = RefCounted, init)]
+#[class(base = RefCounted, init, tool)]
 pub struct KgtsHerd {
     herd: Option<Herd>,
     errors: LastError,

@@ -12,7 +12,7 @@ use crate::last_error::{LastError, EMPTY_LIBRARY, NO_LIBRARY};
 use crate::library::KgtsLibrary;
 
 #[derive(GodotClass)]
-#[class(base = RefCounted, init)]
+#[class(base = RefCounted, init, tool)]
 pub struct KgtsRuntime {
     rt: Option<Runtime>,
     library: Option<Gd<KgtsLibrary>>,

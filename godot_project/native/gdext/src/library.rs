@@ -10,7 +10,7 @@ use muybridge_core::transition::stage_table;
 use crate::convert::{dset, floats, fs_path, gs, quat, strings, vec3};
 
 #[derive(GodotClass)]
-#[class(base = RefCounted, init)]
+#[class(base = RefCounted, init, tool)]
 pub struct KgtsLibrary {
     pub(crate) inner: Option<Arc<Library>>,
     path: GString,

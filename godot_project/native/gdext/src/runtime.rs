@@ -5,7 +5,7 @@ use crate::convert::json_to_variant;
 
 /// The native runtime: `MuybridgeRuntime.new()`.
 #[derive(GodotClass)]
-#[class(base = RefCounted, init)]
+#[class(base = RefCounted, init, tool)]
 pub struct MuybridgeRuntime {
     last_error: GString,
 }
