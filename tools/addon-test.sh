@@ -106,9 +106,19 @@ func _process(_delta: float) -> bool:
 		return _fail("the plan did not finish in 60 s")
 	return false
 GD
+# a glTF from `muybridge export gltf` through Godot's own scene importer (the addon's copy is
+# kept as is): it must import without a warning
+cp "$here/godot_project/data/horse_body.glb" "$proj/imported_horse.glb"
 mkdir -p "$proj/.godot"
 echo "res://addons/muybridge/muybridge.gdextension" > "$proj/.godot/extension_list.cfg"
 timeout 300 "$godot" --headless --path "$proj" --import > "$proj/import.log" 2>&1 || { cat "$proj/import.log" >&2; echo "addon-test: import failed" >&2; exit 1; }
+if grep -B1 -A2 -E "^(WARNING|ERROR)" "$proj/import.log" | grep -q -i "glb\|gltf\|imported_horse"; then
+    grep -A2 -E "^(WARNING|ERROR)" "$proj/import.log" >&2
+    echo "addon-test: FAIL: Godot's importer warned about the glTF" >&2
+    exit 1
+fi
+[ -f "$proj/.godot/imported/imported_horse.glb-"*.scn ] || { echo "addon-test: FAIL: the glTF was not imported" >&2; ls "$proj/.godot/imported" >&2; exit 1; }
+echo "addon_test: Godot's importer took the glTF without a warning"
 rc=0
 timeout 300 "$godot" --headless --fixed-fps 60 --path "$proj" -s res://addon_test.gd > "$proj/run.log" 2>&1 || rc=$?
 grep -E "addon_test|SCRIPT ERROR|ERROR: .*res://" "$proj/run.log" >&2 || true
