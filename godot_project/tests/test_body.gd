@@ -37,3 +37,23 @@ func test_the_rig_shows_the_skinned_body_posed_like_its_bones() -> void:
 			var want: Vector3 = rig.nodes[i].global_position
 			if not check(got.distance_to(want) < 1e-5, "%s at %.1f s: body %s, rig %s" % [name, t, got, want]):
 				return
+
+
+func test_a_body_made_for_another_morphology_is_not_used() -> void:
+	if not check(ClassDB.class_exists("KgtsLibrary"), "tools/build-native.sh"):
+		return
+	var lib = ClassDB.instantiate("KgtsLibrary")
+	if not check(lib.load(ProjectSettings.globalize_path(LIBRARY)), lib.last_error()):
+		return
+	# the same bones, the forearms 5 cm longer: the warmblood's body does not fit
+	var bones: Array = lib.get_bones()
+	for b in bones:
+		if b.role == "metacarpus":
+			b.rest_transform.origin.y -= 0.05
+	allow_error("does not fit this skeleton")
+	var rig := HorseRig.new()
+	add_child(rig)
+	rig.build(bones)
+	check(not rig.has_body(), "the body was used on a skeleton it was not made for")
+	var shown := rig.find_children("*", "MeshInstance3D", true, false).filter(func(m): return m.visible)
+	check(shown.size() > 20, "the capsule horse is shown (%d meshes)" % shown.size())

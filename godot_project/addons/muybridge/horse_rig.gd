@@ -3,8 +3,8 @@
 ## native/API.md). The native runtime poses it with `apply_to_nodes(rig.nodes)`.
 ## Looks: the smooth skinned body of `muybridge export gltf` (data/horse_body.glb, read at run
 ## time with GLTFDocument) when the project has one: its Skeleton3D follows the bone nodes
-## (`sync_body`, after every `apply_to_nodes`). Without it, or for another morphology (its
-## bones must match the body's by name), the capsule horse: the trunk's boxes drawn as rounded
+## (`sync_body`, after every `apply_to_nodes`). Without it, or for another morphology (the
+## body's bones must have our names and rest positions within 1 mm), the capsule horse: the trunk's boxes drawn as rounded
 ## pills of the box's size; limb capsules keep their length and place but get a role-based
 ## visual radius (never thinner than the model's), since the model's 3.3 cm capsules read as
 ## sticks on screen; mane, tail, ears and eyes as decoration on the neck, sacral and head bones.
@@ -87,7 +87,12 @@ func _use_body(path: String) -> void:
 	var map := []
 	for b in bones:
 		map.append(skel.find_bone(b.name) if skel != null else -1)
-	if skel == null or map.has(-1):
+	var fits := skel != null and not map.has(-1)
+	for i in bones.size():
+		# the same bone lengths and angles: a body made for another morphology would be bent
+		var rest: Vector3 = bones[i].rest_transform.origin
+		fits = fits and skel.get_bone_rest(map[i]).origin.distance_to(rest) < 1e-3
+	if not fits:
 		push_warning("horse_rig: %s does not fit this skeleton; showing the capsule horse" % path)
 		scene.free()
 		return
