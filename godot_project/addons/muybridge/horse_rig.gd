@@ -4,16 +4,14 @@
 ## Looks: the smooth skinned body of `muybridge export gltf` (data/horse_body.glb, read at run
 ## time with GLTFDocument) when the project has one: its Skeleton3D follows the bone nodes
 ## (`sync_body`, after every `apply_to_nodes`). Without it, or for another morphology (the
-## body's bones must have our names and rest positions within 1 mm), the capsule horse: the trunk's boxes drawn as rounded
-## pills of the box's size; limb capsules keep their length and place but get a role-based
-## visual radius (never thinner than the model's), since the model's 3.3 cm capsules read as
-## sticks on screen; mane, tail, ears and eyes as decoration on the neck, sacral and head bones.
+## body's bones must have our names and rest positions within 1 mm), the capsule horse: the
+## trunk's boxes drawn as rounded pills of the box's size; limb capsules keep their length and
+## place but get a role-based visual radius (never thinner than the model's), since the
+## model's 3.3 cm capsules read as sticks on screen; mane, tail, ears and eyes as decoration
+## on the neck, sacral and head bones.
 extends Node3D
 
 const BODY := "res://data/horse_body.glb"
-## the skinned body to show (a `muybridge export gltf` file); "" or a missing file: capsules
-var body_path := BODY
-
 const LIMBS := ["FL", "FR", "HL", "HR"]
 ## visual capsule radius per role (m); the model's radius is the minimum
 const VISUAL_RADIUS := {"scapula": 0.075, "humerus": 0.085, "radius": 0.058, "metacarpus": 0.036,
@@ -23,6 +21,8 @@ const COAT := Color(0.42, 0.22, 0.1)
 const POINTS := Color(0.07, 0.05, 0.04)  # the black legs, mane and tail of a bay
 const HOOF := Color(0.16, 0.15, 0.14)
 
+## the skinned body to show (a `muybridge export gltf` file); "" or a missing file: capsules
+var body_path := BODY
 ## nodes[i] is bone i's Node3D (library order, for KgtsRuntime.apply_to_nodes)
 var nodes: Array = []
 var bones: Array = []
