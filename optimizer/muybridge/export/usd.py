@@ -41,6 +41,7 @@ from typing import Any
 import numpy as np
 
 from .. import biomech
+from ..body.mesh import cached_body
 from ..errors import MuybridgeError
 from ..fileio import write_bytes_atomic
 from ..kgts.build import build_kgts_data
@@ -593,8 +594,6 @@ def _write_body(stage: Any, skeleton: Skeleton, rest_world: np.ndarray) -> tuple
     with a UsdPreviewSurface whose diffuse colour reads the coat (displayColor primvar), so
     Blender and usdview render it coloured."""
     from pxr import Gf, Sdf, UsdGeom, UsdShade, UsdSkel, Vt
-
-    from ..body.mesh import cached_body
 
     body = cached_body(skeleton)
     pts = body.vertices
