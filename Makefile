@@ -35,8 +35,9 @@ demo: setup setup-godot native
 	$(VENV)/bin/muybridge kgts run data/plans/table_10_2.toml --plot out/demo/kgts --trace out/demo/kgts/trace.jsonl
 	$(VENV)/bin/muybridge adjusters score --plot out/demo/plots/adjusters.png
 	$(VENV)/bin/muybridge export usd --out out/demo/horse_kgts.usda --plan data/plans/table_10_2.toml
+	$(VENV)/bin/muybridge export gltf --out out/demo/horse.glb --plan data/plans/table_10_2.toml
 	$(VENV)/bin/muybridge demo --out out/demo/optimise
-	@echo "demo results: out/demo (seed gait, fit report, plots, KGTS footfalls and trace, adjusters, USD; GE optimisation of the trot in out/demo/optimise)"
+	@echo "demo results: out/demo (seed gait, fit report, plots, KGTS footfalls and trace, adjusters, USD and glTF; GE optimisation of the trot in out/demo/optimise)"
 	@echo "Godot project: tools/godot4 --editor --path godot_project  (or run it: tools/godot4 --path godot_project)"
 
 # pytest runs last: tests/game/ play the Godot project, which test-godot installs and builds
