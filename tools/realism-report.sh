@@ -6,7 +6,7 @@
 #   tools/realism-report.sh [OUT_DIR]        (default results/realism)
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-out=${1:-$here/results/realism}
+out=$(realpath -m "${1:-$here/results/realism}")
 py="$here/.venv/bin/muybridge"
 godot=$("$here/tools/setup-godot.sh")
 lib="$here/godot_project/data/horse.gaits.json"
@@ -33,11 +33,12 @@ timeout -k 10 600 "$godot" --headless --path "$here/godot_project" -- --midi "$s
 "$py" export usd --out "$tmp/plan.usdc" --plan "$plan" --fps 60 >/dev/null
 
 # `realism` exits 1 when a segment misses the bar: the report is written all the same
+# (from the temporary directory, so each report's "source" is the trace's name, not a path)
 for name in plan-ref plan-godot session-ref session-godot; do
-    "$py" realism "$tmp/$name.jsonl" --out "$out/$name.json" >/dev/null || true
+    (cd "$tmp" && "$py" realism "$name.jsonl" --out "$out/$name.json" >/dev/null) || true
 done
-"$py" realism "$tmp/plan.usdc" --out "$out/plan-usd.json" >/dev/null || true
-"$py" realism "$tmp/plan-ref.jsonl" --plot "$out/plots" >/dev/null || true
+(cd "$tmp" && "$py" realism plan.usdc --out "$out/plan-usd.json" >/dev/null) || true
+(cd "$tmp" && "$py" realism plan-ref.jsonl --plot "$out/plots" >/dev/null) || true
 
 for g in walk:1.0 trot:2.0 canter:3.0 gallop:4.0; do
     timeout -k 10 300 xvfb-run -a -s "-screen 0 1280x720x24 -nolisten tcp" \
