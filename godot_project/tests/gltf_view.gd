@@ -16,14 +16,9 @@ func _option(args: PackedStringArray, name: String, fallback: String) -> String:
 	return args[i + 1] if i >= 0 and i + 1 < args.size() else fallback
 
 
-func _find(node: Node, cls: String) -> Node:
-	if node.is_class(cls):
-		return node
-	for c in node.get_children():
-		var f := _find(c, cls)
-		if f != null:
-			return f
-	return null
+func _first(node: Node, cls: String) -> Node:
+	var found := node.find_children("*", cls, true, false)
+	return found[0] if found.size() > 0 else null
 
 
 func _run() -> void:
@@ -37,9 +32,9 @@ func _run() -> void:
 		return
 	var scene := doc.generate_scene(state)
 	root.add_child(scene)
-	var skeleton := _find(scene, "Skeleton3D") as Skeleton3D
-	var mesh := _find(scene, "MeshInstance3D") as MeshInstance3D
-	var player := _find(scene, "AnimationPlayer") as AnimationPlayer
+	var skeleton := _first(scene, "Skeleton3D") as Skeleton3D
+	var mesh := _first(scene, "MeshInstance3D") as MeshInstance3D
+	var player := _first(scene, "AnimationPlayer") as AnimationPlayer
 	var fail := []
 	if skeleton == null or mesh == null or player == null:
 		printerr("gltf_view.gd: missing skeleton %s, mesh %s or animations %s" % [skeleton, mesh, player])

@@ -35,11 +35,11 @@ def test_hooves_of_the_file_are_where_the_reference_puts_them(glb):
     from muybridge.commands.export_usd import clips_from_arguments
 
     class Args:
-        gaits, plan, default, fps, model = "trot", None, None, 30.0, None
+        gaits, plan, fps, model = "trot", None, 30.0, None
         motion_dir = adjuster_dir = None
         no_adjusters = False
 
-    sk, clips, _ = clips_from_arguments(Args())
+    sk, clips = clips_from_arguments(Args())
     clip = clips[0]
     back = read_gltf(glb)
     bind = to_gltf(bind_transforms(sk))

@@ -83,7 +83,8 @@ func _use_body(path: String) -> void:
 		push_warning("horse_rig: cannot read %s; showing the capsule horse" % path)
 		return
 	var scene := doc.generate_scene(state)
-	var skel := _first_of(scene, "Skeleton3D") as Skeleton3D
+	var found := scene.find_children("*", "Skeleton3D", true, false)
+	var skel: Skeleton3D = found[0] if found.size() > 0 else null
 	var map := []
 	for b in bones:
 		map.append(skel.find_bone(b.name) if skel != null else -1)
@@ -129,16 +130,6 @@ func sync_body() -> void:
 		var b: int = _skeleton_bone[i]
 		_skeleton.set_bone_pose_position(b, t.origin)
 		_skeleton.set_bone_pose_rotation(b, t.basis.get_rotation_quaternion())
-
-
-static func _first_of(node: Node, cls: String) -> Node:
-	if node.is_class(cls):
-		return node
-	for c in node.get_children():
-		var f := _first_of(c, cls)
-		if f != null:
-			return f
-	return null
 
 
 func bone_node(name: String) -> Node3D:

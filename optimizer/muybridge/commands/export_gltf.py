@@ -36,7 +36,7 @@ def run_gltf(args: argparse.Namespace) -> CommandResult:
     from ..body.mesh import build_body
     from ..export.gltf import GltfExportError, read_gltf, to_gltf, write_gltf
 
-    skeleton, clips, _ = clips_from_arguments(args)
+    skeleton, clips = clips_from_arguments(args)
     from ..errors import ConfigError
 
     if args.voxel is not None and not 0.005 <= args.voxel <= 0.1:

@@ -23,6 +23,8 @@ def register_export(export_sub: argparse._SubParsersAction) -> None:
     p.add_argument("--out", type=Path, required=True, help="file to write (.usda, .usdc, .usd)")
     p.add_argument("--record", type=Path, metavar="SIM.npz",
                    help="physics recording (muybridge simulate --record) as rigid Xforms")
+    p.add_argument("--default", metavar="CLIP",
+                   help="bound animation / default variant (default: plan, else trot)")
     add_clip_arguments(p)
     p.add_argument("--no-geometry", action="store_true", help="skeleton and animations only")
     add_json_flag(p)
@@ -36,8 +38,6 @@ def add_clip_arguments(p: argparse.ArgumentParser) -> None:
                         "data/plans/table_10_2.toml) as the 'plan' animation")
     p.add_argument("--gaits", default="walk,trot,canter,gallop",
                    help="comma-separated gaits to export one cycle of (default: all four)")
-    p.add_argument("--default", metavar="CLIP",
-                   help="bound animation / default variant (default: plan, else trot)")
     p.add_argument("--fps", type=float, default=24.0,
                    help="time codes per second (24: Blender puts time code t on frame t)")
     p.add_argument("--model", type=Path, help="horse model file (default: the Dutch Warmblood)")
@@ -49,7 +49,7 @@ def add_clip_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def clips_from_arguments(args: argparse.Namespace):  # type: ignore[no-untyped-def]
-    """(skeleton, clips, default clip name) from `add_clip_arguments`' options."""
+    """(skeleton, clips) from `add_clip_arguments`' options."""
     from ..errors import ConfigError
     from ..export.usd import CYCLE_FROUDE, gait_cycle_clip, kgts_data, plan_clip
     from ..model import DEFAULT_MODEL, load_skeleton
@@ -79,15 +79,16 @@ def clips_from_arguments(args: argparse.Namespace):  # type: ignore[no-untyped-d
         clips.append(plan_clip(skeleton, args.plan, fps=args.fps, data=data))
     if not clips:
         raise ConfigError("nothing to export", hint="give --gaits or --plan")
-    default = args.default or ("plan" if args.plan else "trot" if "trot" in gaits
-                               else clips[0].name)
-    return skeleton, clips, default
+    return skeleton, clips
 
 
 def run_usd(args: argparse.Namespace) -> CommandResult:
     from ..export.usd import UsdExportError, check_usd, read_recording, write_usd
 
-    skeleton, clips, default = clips_from_arguments(args)
+    skeleton, clips = clips_from_arguments(args)
+    names = [c.name for c in clips]
+    default = args.default or ("plan" if "plan" in names else "trot" if "trot" in names
+                               else names[0])
     recording = read_recording(args.record, skeleton) if args.record else None
     summary = write_usd(args.out, skeleton, clips, default_clip=default, recording=recording,
                         fps=args.fps, geometry=not args.no_geometry)

@@ -183,7 +183,6 @@ class GltfHorse:
     names: list[str]
     parents: list[int]
     rest_t: np.ndarray  # (n, 3) local rest translations (glTF frame)
-    rest_r: np.ndarray  # (n, 4)
     animations: dict[str, dict[str, Any]]
     vertices: np.ndarray
     joints: np.ndarray
@@ -246,7 +245,6 @@ def read_gltf(path: str | Path) -> GltfHorse:
     return GltfHorse(
         names=[g.nodes[j].name for j in joints], parents=parents,
         rest_t=np.array([g.nodes[j].translation for j in joints]),
-        rest_r=np.array([g.nodes[j].rotation for j in joints]),
         animations=anims,
         vertices=arr(prim.attributes.POSITION).astype(float),
         joints=arr(prim.attributes.JOINTS_0).astype(int),
