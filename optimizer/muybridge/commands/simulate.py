@@ -21,6 +21,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--gait", default="trot", help="gait pattern: Table B.3 phase offsets and "
                    "the Table 4.2 symmetry (walk, trot, canter, gallop; default trot)")
     p.add_argument("--froude", type=float, default=1.0, help="Froude number (default 1.0)")
+    p.add_argument("--offsets", metavar="FL,FR,HL,HR",
+                   help="limb phase offsets in [0, 1) instead of the gait's Table B.3 pattern")
     add_profile_flag(p)
     p.add_argument("--cycles", type=int, default=4, help="measured gait cycles (default 4)")
     p.add_argument("--warmup", type=int, default=2,
@@ -30,6 +32,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--model", metavar="FILE", help="horse model file (default: Dutch Warmblood)")
     p.add_argument("--kd", metavar="FILE", help="spring-damper file (default: the model's)")
     p.add_argument("--dt", type=float, default=0.002, help="time step (s, default 0.002)")
+    p.add_argument("--friction", type=float, default=1.0,
+                   help="ground friction coefficient (default 1.0)")
     p.add_argument("--threads", type=int, help="physics threads (default: every core)")
     p.add_argument("--no-balance", action="store_true",
                    help="switch off the §7.2.2 corrective trunk torques")
@@ -65,31 +69,46 @@ def _weights(text: str | None):  # type: ignore[no-untyped-def]
         raise ConfigError(str(exc)) from None
 
 
+def _offsets(text: str | None) -> tuple[float, float, float, float] | None:
+    if text is None:
+        return None
+    try:
+        values = tuple(float(x) for x in text.split(","))
+    except ValueError:
+        values = ()
+    if len(values) != 4 or not all(0 <= v < 1 for v in values):
+        raise ConfigError(f"--offsets {text!r}: four numbers in [0, 1), FL,FR,HL,HR")
+    return values  # type: ignore[return-value]
+
+
 def run(args: argparse.Namespace) -> CommandResult:
     from dataclasses import replace
 
     from ..fitness.physics import PhysicsFitness
     from ..motion.gaitfile import read_gait_blocks, read_gait_json_blocks
-    from ..sim.mjcf import BalanceSettings, PhysicsSettings
+    from ..sim.mjcf import BalanceSettings, ContactSettings, PhysicsSettings
     from ..sim.simulator import SimConfig
 
     for name, value, ok in (("--froude", args.froude, args.froude > 0),
                             ("--cycles", args.cycles, args.cycles >= 1),
                             ("--warmup", args.warmup, args.warmup >= 1),
                             ("--dt", args.dt, 0 < args.dt <= 0.01),
-                            ("--fps", args.fps, args.fps > 0)):
+                            ("--fps", args.fps, args.fps > 0),
+                            ("--friction", args.friction, 0 < args.friction <= 10)):
         if not ok:
             raise ConfigError(f"{name} {value} is out of range")
+    offsets = _offsets(args.offsets)
     path = Path(args.gait_file)
     blocks = read_gait_json_blocks(path) if path.suffix == ".json" else read_gait_blocks(path)
     gait = blocks[0] if len(blocks) == 1 else blocks
-    physics = PhysicsSettings(timestep=args.dt)
+    physics = PhysicsSettings(timestep=args.dt,
+                              contact=ContactSettings(friction=args.friction))
     if args.no_balance:
         physics = replace(physics, balance=BalanceSettings(stiffness=0.0, damping=0.0))
     config = SimConfig(gait=args.gait, froude=args.froude, cycles=args.cycles,
                        warmup_cycles=args.warmup, ramp_cycles=min(1.0, args.warmup),
                        physics=physics, backend=args.backend, threads=args.threads,
-                       terrain=args.terrain, profile=args.profile)
+                       terrain=args.terrain, profile=args.profile, offsets=offsets)
     weights = _weights(args.weights)
     start = time.perf_counter()
     fitness = PhysicsFitness(config, weights, skeleton=args.model, kd=args.kd)
@@ -106,7 +125,8 @@ def run(args: argparse.Namespace) -> CommandResult:
     pred = fitness.predictions
     data = {
         "gait_file": str(path), "gait": args.gait, "froude": args.froude,
-        "profile": config.profile, "backend": args.backend, "terrain": args.terrain,
+        "profile": config.profile, "offsets": list(sim.plan.limb_offsets),
+        "backend": args.backend, "terrain": args.terrain,
         "valid": ev.valid, "fitness": ev.fitness, "invalid_reason": ev.invalid_reason,
         "out_of_range": ev.out_of_range, "components": ev.components, "errors": ev.errors,
         "predicted": {"velocity": pred.velocity, "stride_frequency": pred.stride_frequency,

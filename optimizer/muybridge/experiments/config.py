@@ -10,6 +10,7 @@ A config file (examples in `data/experiments/`)::
     grammar = "concatenating"           # template in grammars/ (or a path)
     extensions = ["stance_warp"]        # grammar fragments put before it (grammars/NAME.bnf)
     seed_in_population = false          # the unmodified seed motion is one of generation 0
+    kd = "my.kd"                        # spring-damper file (default: the model's own)
 
     [grammar]                           # values for the template (Grammar Writer, §9.1.1)
     low_amp_max = 20
@@ -22,6 +23,9 @@ A config file (examples in `data/experiments/`)::
     [sim]                               # muybridge.sim.SimConfig fields, + timestep
     cycles = 4                          # profile = "thesis" | "horse" (biomech.profiles)
     warmup_cycles = 2
+    offsets = [0, 0.5, 0.5, 0]          # limb phase offsets (default: the gait's Table B.3)
+    friction = 1.0                      # ground friction
+    balance = "torques"                 # or "off": the §7.2.2 corrective torques
 
     [fitness]                           # weights (eq 8.4-8.9) and how invalid motion scores
     stride = 1.0
@@ -80,7 +84,7 @@ from ..ge import EngineConfig
 from ..motion.bones import SYM_CURVES
 from ..named_files import find_named, names_in
 from ..sim.backend import BACKENDS
-from ..sim.mjcf import PhysicsSettings
+from ..sim.mjcf import BalanceSettings, ContactSettings, PhysicsSettings
 from ..sim.simulator import SimConfig
 from .fitness import GRADED_WORST, INVALID_MODES, WORST_SCORE, FitnessSpec
 from .grammars import EXTENSIONS
@@ -147,6 +151,7 @@ class OptimiseConfig:
     grammar: str
     seed_gait: str | None = None
     seed_in_population: bool = False
+    kd: str | None = None  # spring-damper file (default: the model's)
     extensions: tuple[str, ...] = ()
     symmetry: str = "SYM"
     grammar_values: Mapping[str, Any] = field(default_factory=dict)
@@ -168,6 +173,9 @@ class OptimiseConfig:
     def seed_path(self) -> Path | None:
         return resolve_path(self.seed_gait, self.source) if self.seed_gait else None
 
+    def kd_path(self) -> Path | None:
+        return resolve_path(self.kd, self.source) if self.kd else None
+
     # ---- derived parts -------------------------------------------------------------------
     def fitness_spec(self, *, cycles: int | None = None,
                      warmup: int | None = None) -> FitnessSpec:
@@ -177,8 +185,9 @@ class OptimiseConfig:
             sim = replace(sim, cycles=cycles)
         if warmup is not None:
             sim = replace(sim, warmup_cycles=warmup)
+        kd = self.kd_path()
         return FitnessSpec(sim=sim, weights=self.fitness.weights, invalid=self.fitness.invalid,
-                           symmetry=self.symmetry)
+                           symmetry=self.symmetry, kd=None if kd is None else str(kd))
 
     def verify_spec(self) -> FitnessSpec:
         return self.fitness_spec(cycles=self.verify.cycles, warmup=self.verify.warmup_cycles)
@@ -216,6 +225,13 @@ class OptimiseConfig:
         if sim["profile"] == DEFAULT_PROFILE:
             sim.pop("profile")  # so every run made before profiles keeps its key
         sim["timestep"] = self.sim.physics.timestep
+        # written only when set, so every run made before they existed keeps its key
+        if self.sim.physics.contact.friction != ContactSettings().friction:
+            sim["friction"] = self.sim.physics.contact.friction
+        if not self.sim.physics.balance.enabled:
+            sim["balance"] = "off"
+        if sim.get("offsets") is not None:
+            sim["offsets"] = list(sim["offsets"])
         opt: dict[str, Any] = {
             "name": self.name, "description": self.description, "thesis": self.thesis,
             "gait": self.gait, "froude": self.froude, "grammar": self.grammar,
@@ -223,6 +239,8 @@ class OptimiseConfig:
             "seed_in_population": self.seed_in_population}
         if self.seed_gait is not None:
             opt["seed_gait"] = self.seed_gait
+        if self.kd is not None:
+            opt["kd"] = self.kd
         grammar = copy.deepcopy(dict(self.grammar_values))
         if self.free is not None:
             grammar["free"] = list(self.free)
@@ -466,6 +484,7 @@ def parse_config(data: Mapping[str, Any], *, source: str | None = None,
                        open_lo=True)
     seed_gait = opt.str("seed_gait", None)
     seed_in_population = opt.bool("seed_in_population", False)
+    kd = opt.str("kd", None)
     if seed_in_population and not seed_gait:
         raise fail("`seed_in_population` needs a `seed_gait`", "seed_in_population",
                    "optimise")
@@ -501,7 +520,7 @@ def parse_config(data: Mapping[str, Any], *, source: str | None = None,
 
     return OptimiseConfig(
         name=name, gait=gait, froude=froude, grammar=grammar,  # type: ignore[arg-type]
-        seed_gait=seed_gait, seed_in_population=seed_in_population,
+        seed_gait=seed_gait, seed_in_population=seed_in_population, kd=kd,
         extensions=tuple(extensions), symmetry=symmetry, grammar_values=grammar_values,
         free=free, ge=ge, sim=sim, fitness=fitness, verify=verify, executor=executor,
         schedule=schedule, description=description, thesis=thesis, source=source)
@@ -541,6 +560,16 @@ def _parse_sim(data: object, fail: Fail, gait: str, froude: float) -> SimConfig:
     if threads is not None:
         threads = t.int("threads", 1, 1, 1024)
     terrain = t.str("terrain", None)
+    offsets = t.raw("offsets", None)
+    if offsets is not None and not (
+            isinstance(offsets, list) and len(offsets) == 4
+            and all(isinstance(o, int | float) and not isinstance(o, bool) and 0 <= o < 1
+                    for o in offsets)):
+        raise t._bad("offsets", "must be four numbers in [0, 1) (FL FR HL HR)")
+    contact = ContactSettings(friction=t.float("friction", ContactSettings().friction, 0, 10,
+                                               open_lo=True))
+    balance = BalanceSettings() if t.str("balance", "torques", choices=("torques", "off")) \
+        == "torques" else BalanceSettings(stiffness=0.0, damping=0.0)
     sim = SimConfig(
         gait=gait, froude=froude,
         cycles=t.int("cycles", d.cycles, 1, MAX_CYCLES),
@@ -548,12 +577,14 @@ def _parse_sim(data: object, fail: Fail, gait: str, froude: float) -> SimConfig:
         ramp_cycles=t.float("ramp_cycles", d.ramp_cycles, 0, 100),
         lock_time=t.float("lock_time", d.lock_time, 0, 10),
         physics=PhysicsSettings(timestep=t.float("timestep", PhysicsSettings().timestep, 0,
-                                                 0.05, open_lo=True)),
+                                                 0.05, open_lo=True),
+                                contact=contact, balance=balance),
         backend=t.str("backend", d.backend, choices=BACKENDS),  # type: ignore[arg-type]
         threads=threads,
         chunk=t.int("chunk", d.chunk, 1, 10_000),
         terrain=terrain,
         profile=t.str("profile", d.profile, choices=PROFILES),  # type: ignore[arg-type]
+        offsets=None if offsets is None else tuple(float(o) for o in offsets),
     )
     t.done()
     return sim

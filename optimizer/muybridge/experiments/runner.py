@@ -35,6 +35,7 @@ from __future__ import annotations
 import json
 import math
 import time
+from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
@@ -45,7 +46,7 @@ from ..fitness.graded import graded_score
 from ..fitness.physics import Predictions
 from ..ge import Epoch, FitnessResult, Grammar, Schedule
 from ..ge.derive import derive_genome
-from ..ge.engine import GenerationStats, Individual
+from ..ge.engine import Engine, GenerationStats, Individual
 from ..ge.search import SearchSpec, checkpoint_seed, has_checkpoint, run_search
 from ..motion.gaitfile import read_gait_blocks
 from ..motion.phenotype import phenotype_gait_text, phenotype_motion
@@ -265,9 +266,12 @@ def search_spec(config: OptimiseConfig, grammar: Grammar | None = None) -> Searc
 def optimise(config: OptimiseConfig | None, out: str | Path, *, seed: int | None = None,
              resume: bool = False, workers: int | None = None, ray: str | None = None,
              progress: bool = True, verify_best: bool = True,
-             stop_after: int | None = None) -> dict[str, Any]:
+             stop_after: int | None = None,
+             on_generation: Callable[[GenerationStats, Engine], None] | None = None
+             ) -> dict[str, Any]:
     """Run (or resume) one optimisation; returns the summary (also in out/summary.json).
-    `workers`/`ray` override the config's [executor]."""
+    `workers`/`ray` override the config's [executor]; `on_generation` is called after every
+    generation (the Motion Lab streams them)."""
     out = Path(out)
     if resume:
         config = load_run_config(out)
@@ -296,7 +300,7 @@ def optimise(config: OptimiseConfig | None, out: str | Path, *, seed: int | None
     t0 = time.perf_counter()
     try:
         search = run_search(out, spec, BatchFitness(executor), progress=progress,
-                            stop_after=stop_after)
+                            stop_after=stop_after, on_generation=on_generation)
     finally:
         executor.close()
     wall_this = time.perf_counter() - t0

@@ -88,6 +88,21 @@ class DiscreteCurve:
         """d value / d phase."""
         return self._spline(phase, 1)
 
+    def to_text(self) -> str:
+        """The gait file's DISC line: the values, shortest round-trip form."""
+        return " ".join(repr(float(v)) for v in self.values)
+
+    @classmethod
+    def parse(cls, text: str) -> DiscreteCurve:
+        """A DISC line: whitespace-separated numbers (ValueError names the bad one)."""
+        values = []
+        for word in text.split():
+            try:
+                values.append(float(word))
+            except ValueError:
+                raise ValueError(f"not a number: {word!r}") from None
+        return cls(np.asarray(values))
+
     def resample(self, n: int) -> DiscreteCurve:
         """n values at phases j/n read off the B-spline (thesis: 20 -> 100)."""
         return DiscreteCurve(self.evaluate(np.arange(n) / n))

@@ -4,7 +4,9 @@ Text form, one item per line::
 
     # comments (anything after '#') and blank lines are ignored
     GAIT | TRANSITION | ADJUSTER   gait or transition motion data, or a gait adjuster
-    SIN | PIECE              sum-of-sinusoids expressions, or piecewise strings
+    SIN | PIECE | DISC       sum-of-sinusoids expressions, piecewise strings, or discrete
+                             data points (N numbers per curve, phases i/N, read through their
+                             periodic cubic B-spline: the MDDE's representation, §7.2.2)
     SYM | ASYM               12 curves (one per fore/hind bone) or 21 (left and right)
     <one curve per line, in the order of muybridge.motion.bones>
     ENDGAIT                  (ENDADJUSTER for an ADJUSTER block)
@@ -25,7 +27,8 @@ JSON form (``muybridge gait`` format, version 1)::
                              "sinusoids": {"offset": ..., "terms": [{"amplitude": ...,
                                            "harmonic": ..., "phase": ...}]} | null}, ...]}]}
 
-PIECE curves carry ``"piecewise": "START ... END"`` instead of expression/ast/sinusoids. The
+PIECE curves carry ``"piecewise": "START ... END"`` instead of expression/ast/sinusoids, DISC
+curves ``"values": [...]``. The
 reader takes the AST (what the Rust runtime evaluates) and checks that the text agrees.
 """
 
@@ -42,12 +45,13 @@ from numpy.typing import ArrayLike
 from ..errors import MuybridgeError
 from ..fileio import read_user_json, read_user_text, write_json_atomic, write_text_atomic
 from .bones import curve_names
+from .discrete import DiscreteCurve
 from .expr import Expr, ExpressionError, parse_expression
 from .piecewise import PiecewiseCurve, PiecewiseError
 from .sinusoids import SumOfSinusoids
 
 KINDS = ("GAIT", "TRANSITION", "ADJUSTER")
-REPRESENTATIONS = ("SIN", "PIECE")
+REPRESENTATIONS = ("SIN", "PIECE", "DISC")
 SYMMETRIES = ("SYM", "ASYM")
 END_BLOCK = "ENDGAIT"
 END_ADJUSTER = "ENDADJUSTER"
@@ -128,7 +132,8 @@ class GaitMotion:
                              + (f"; unexpected {extra}" if extra else ""))
         if self.kind == "ADJUSTER" and self.representation != "SIN":
             raise ValueError("an ADJUSTER block holds SIN curves")
-        want = ExprCurve if self.representation == "SIN" else PiecewiseCurve
+        want = {"SIN": ExprCurve, "PIECE": PiecewiseCurve,
+                "DISC": DiscreteCurve}[self.representation]
         for name, curve in self.curves.items():
             if not isinstance(curve, want):
                 raise ValueError(f"{name}: a {self.representation} block holds "
@@ -218,10 +223,15 @@ def _parse_curve(body: str, rep: str, fname: str, line: int, name: str,
     try:
         if rep == "SIN":
             return ExprCurve(parse_expression(body, variables=variables, file=fname, line=line))
+        if rep == "DISC":
+            return DiscreteCurve.parse(body)
         return PiecewiseCurve.parse(body, file=fname, line=line)
     except (ExpressionError, PiecewiseError) as exc:
         raise GaitFileError(f"curve {name}: {exc.message}", file=fname, line=line,
                             hint=exc.hint) from None
+    except ValueError as exc:  # DISC data points
+        raise GaitFileError(f"curve {name}: {exc}", file=fname, line=line,
+                            hint="a DISC curve is N >= 4 finite numbers") from None
 
 
 def parse_gait(text: str, *, file: str | Path | None = None) -> GaitMotion:
@@ -282,6 +292,8 @@ def _curve_json(name: str, curve: Curve) -> dict[str, Any]:
         }
     if isinstance(curve, PiecewiseCurve):
         return {"name": name, "piecewise": curve.to_text()}
+    if isinstance(curve, DiscreteCurve):
+        return {"name": name, "values": [float(v) for v in curve.values]}
     raise TypeError(f"unknown curve type {type(curve).__name__}")
 
 
@@ -340,6 +352,16 @@ def gait_blocks_from_json(obj: Any, *, file: str | Path | None = None) -> list[G
                     if text is not None and parse_expression(text, variables=variables) != expr:
                         raise fail(f"{cw} ({name}): 'expression' and 'ast' disagree")
                     curves[name] = ExprCurve(expr)
+                elif rep == "DISC":
+                    values = c.get("values")
+                    if not (isinstance(values, list) and all(
+                            isinstance(v, int | float) and not isinstance(v, bool)
+                            for v in values)):
+                        raise fail(f"{cw} ({name}): needs a 'values' list of numbers")
+                    try:
+                        curves[name] = DiscreteCurve(np.asarray(values, dtype=float))
+                    except ValueError as exc:
+                        raise fail(f"{cw} ({name}): {exc}") from None
                 else:
                     text = c.get("piecewise")
                     if not isinstance(text, str):

@@ -89,8 +89,15 @@ class GaitPlan:
 
     @classmethod
     def for_froude(cls, skeleton: Skeleton, gait: str, froude: float,
-                   profile: str = biomech.DEFAULT_PROFILE, **kw: object) -> GaitPlan:
-        offsets = gait_offsets(gait)
+                   profile: str = biomech.DEFAULT_PROFILE,
+                   offsets: Sequence[float] | None = None, **kw: object) -> GaitPlan:
+        """`offsets`: limb phase offsets FL FR HL HR instead of the gait's Table B.3 ones."""
+        if offsets is None:
+            offsets = gait_offsets(gait)
+        else:
+            offsets = tuple(float(o) for o in offsets)
+            if len(offsets) != 4 or not all(0 <= o < 1 for o in offsets):
+                raise ValueError("limb phase offsets: four numbers in [0, 1) (FL FR HL HR)")
         f = biomech.predict_gait(gait, froude, skeleton.hip_height,
                                  profile=profile).stride_frequency
         return cls(gait=gait, froude=froude, stride_frequency=f, limb_offsets=offsets,

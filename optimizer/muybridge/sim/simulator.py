@@ -42,6 +42,9 @@ class SimConfig:
     chunk: int = 16  # runs per backend call: pipelining grain; memory ~ chunk x steps x 140 x 8 B
     terrain: str | None = None  # name in data/terrain/ or a path
     profile: str = "thesis"  # gait profile of the predictions (biomech.profiles)
+    # limb phase offsets FL FR HL HR instead of the gait's Table B.3 pattern (novel patterns,
+    # the Motion Lab's phase edits); the gait still picks the Table 4.2 stride law
+    offsets: tuple[float, float, float, float] | None = None
 
     def with_(self, **kw: object) -> SimConfig:
         return replace(self, **kw)  # type: ignore[arg-type]
@@ -88,7 +91,7 @@ class Simulator:
             skeleton, cfg.gait, cfg.froude, cfg.profile, timestep=cfg.physics.timestep,
             cycles=cfg.cycles,
             warmup_cycles=cfg.warmup_cycles, ramp_cycles=cfg.ramp_cycles,
-            lock_time=cfg.lock_time)
+            lock_time=cfg.lock_time, offsets=cfg.offsets)
         self.backend: PhysicsBackend = make_backend(cfg.backend, self.horse, cfg.threads)
 
     def close(self) -> None:

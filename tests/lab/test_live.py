@@ -1,0 +1,154 @@
+"""The Motion Lab's live physics horse: the same controls as `simulate`, edits that act."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from muybridge.lab.live import LabError, LivePhysics
+from muybridge.motion.gaitfile import GaitFileError, gait_blocks_from_json, gait_to_json, parse_gait
+from muybridge.sim.control import GaitPlan, control_arrays
+
+
+@pytest.fixture(scope="module")
+def lab() -> LivePhysics:
+    return LivePhysics()
+
+
+def run_cycles(lab: LivePhysics, cycles: float) -> list[dict]:
+    frames = []
+    for _ in range(int(round(cycles / lab.stride_frequency * 60))):
+        lab.advance(1 / 60)
+        frames.append(lab.frame())
+    return frames
+
+
+def curve_actual(frames: list[dict], lab: LivePhysics, curve: str, window: float = 0.05
+                 ) -> tuple[np.ndarray, np.ndarray]:
+    """Phase and actual value (sign x q, degrees) of `curve` on its first limb over frames."""
+    slot = lab.model_info()["curves"][curve][0]
+    limb = ["FL", "FR", "HL", "HR"].index(slot["limb"])
+    phase = np.array([f["phase"][limb] for f in frames])
+    q = np.array([slot["sign"] * f["q"][slot["index"]] for f in frames])
+    qt = np.array([slot["sign"] * f["q_target"][slot["index"]] for f in frames])
+    return phase, q, qt  # type: ignore[return-value]
+
+
+def test_disc_gait_file_round_trip_and_errors() -> None:
+    text = "GAIT\nDISC\nSYM\n" + "\n".join(
+        " ".join(str(v) for v in np.round(np.sin(np.arange(20) / 20 * 2 * np.pi + k), 3))
+        for k in range(12)) + "\nENDGAIT\nEND_OF_FILE\n"
+    g = parse_gait(text)
+    assert g.representation == "DISC"
+    assert np.allclose(g.curves["humerus"].evaluate(np.arange(20) / 20),
+                       g.curves["humerus"].values)  # the spline interpolates its points
+    back = gait_blocks_from_json(json.loads(json.dumps(gait_to_json(g))))[0]
+    assert all(np.array_equal(back.curves[k].values, g.curves[k].values) for k in g.curves)
+    bad = text.replace("\n0.841", "\n0.841 x", 1)
+    with pytest.raises(GaitFileError) as err:
+        parse_gait(bad, file="bad.gait")
+    assert "bad.gait:5" in str(err.value) and "not a number" in str(err.value)
+    with pytest.raises(GaitFileError, match="at least 4"):
+        parse_gait(text.replace(text.splitlines()[4], "1 2 3"), file="short.gait")
+
+
+def test_live_targets_are_the_batch_controls() -> None:
+    """Step for step, the live horse's position targets are the ones `simulate` feeds."""
+    lab = LivePhysics()
+    plan = GaitPlan.for_froude(lab.skeleton, "trot", 1.0, cycles=1, warmup_cycles=1,
+                               ramp_cycles=1, lock_time=0.25)
+    batch, bad = control_arrays(lab.horse, plan, [lab.gait_motion()])
+    assert not bad[0]
+    n = lab.n_free
+    rows = []
+    for _ in range(plan.n_steps - 1):
+        lab.step()
+        rows.append(lab.data.ctrl[:n].copy())
+    assert np.abs(np.array(rows) - batch[0, :len(rows), :n]).max() < 1e-9
+
+
+@pytest.mark.slow
+def test_dragged_point_moves_the_actual_curve(lab: LivePhysics) -> None:
+    lab.reset()
+    run_cycles(lab, 3)
+    before = run_cycles(lab, 1)
+    index = 5
+    lab.set_point("humerus", index, lab.curves["humerus"][index] + 10)
+    run_cycles(lab, 1)
+    after = run_cycles(lab, 1)  # within two cycles of the edit
+
+    def near(frames: list[dict]) -> float:
+        phase, q, _ = curve_actual(frames, lab, "humerus")
+        sel = np.abs(((phase - index / 20) + 0.5) % 1 - 0.5) < 0.05
+        return float(q[sel].mean())
+
+    rise = near(after) - near(before)
+    assert 4 < rise < 16, rise
+    lab.set_point("humerus", index, lab.curves["humerus"][index] - 10)
+
+
+@pytest.mark.slow
+def test_a_weaker_spring_lags_more(lab: LivePhysics) -> None:
+    lab.reset()
+    dof = "FL_elbow.flex"
+    k, b = lab.kd[dof]
+
+    def lag() -> float:
+        frames = run_cycles(lab, 1)
+        i = lab.horse.free_dofs.index(dof)
+        return float(np.mean([abs(f["q"][i] - f["q_target"][i]) for f in frames]))
+
+    run_cycles(lab, 3)
+    stiff = lag()
+    lab.set_kd(dof, k=k / 10)
+    run_cycles(lab, 1)
+    weak = lag()
+    lab.set_kd(dof, k=k)
+    assert weak > 2 * stiff, (stiff, weak)
+
+
+@pytest.mark.slow
+def test_turn_by_thirty_degrees(lab: LivePhysics) -> None:
+    lab.reset()
+    run_cycles(lab, 3)
+    start = lab.frame()["heading"]
+    lab.turn(30)
+    frames = run_cycles(lab, 6)
+    assert not any(f["fallen"] for f in frames)
+    assert abs(frames[-1]["heading"] - start - 30) < 10
+    lab.turn(-30)
+
+
+def test_bad_edits_name_the_problem_and_change_nothing(lab: LivePhysics) -> None:
+    state = json.dumps(lab.state(), sort_keys=True)
+    for call, text in [
+        (lambda: lab.set_point("femurr", 0, 1.0), "unknown curve 'femurr'"),
+        (lambda: lab.set_point("femur", 20, 1.0), "outside 0..19"),
+        (lambda: lab.set_curve("femur", [1.0] * 19), "needs 20 values"),
+        (lambda: lab.set_kd("FL_elbow.abd", k=1.0), "unknown free DOF"),
+        (lambda: lab.set_kd("FL_elbow.flex", k=math.nan), "finite"),
+        (lambda: lab.set_gait("pace"), "unknown gait"),
+        (lambda: lab.set_offsets([0, 0.5, 0.5, 1.0]), "[0, 1)"),
+        (lambda: lab.set_froude(7.0), "0.05..6"),
+        (lambda: lab.set_physics(timestep=0.1), "0.0005..0.005"),
+        (lambda: lab.lock("tail", True), "lock target"),
+        (lambda: lab.turn(400), "-180..180"),
+    ]:
+        with pytest.raises(LabError, match=text.replace("(", r"\(").replace("[", r"\[")
+                           .replace(")", r"\)").replace(".", r"\.")):
+            call()
+    assert json.dumps(lab.state(), sort_keys=True) == state
+
+
+def test_locks_hold_the_stance(lab: LivePhysics) -> None:
+    lab.reset()
+    lab.lock("FL", True)
+    frames = run_cycles(lab, 1.5)
+    fl = [i for i, d in enumerate(lab.horse.free_dofs) if d.startswith("FL_")]
+    assert max(abs(frames[-1]["q"][i]) for i in fl) < 1.0  # degrees from stance
+    assert set(lab.state()["locks"]) == {lab.horse.free_dofs[i] for i in fl}
+    lab.lock("FL", False)
+    assert lab.state()["locks"] == []
