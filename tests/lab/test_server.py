@@ -325,3 +325,28 @@ def test_evolve_from_here_then_adopt(running: Running) -> None:
     assert lab.exact is not None
     lab.set_point("humerus", 0, lab.curves["humerus"][0])  # back to points
     assert lab.exact is None
+
+
+def test_cma_mode_streams_a_kinematic_horse_and_scores_edits(running: Running) -> None:
+    with hello(running) as ws:
+        receive(ws, "welcome")
+        ws.send(json.dumps({"v": 1, "type": "cma", "enabled": True, "limb": "FL", "id": 1}))
+        state = receive(ws, "state")  # the broadcast comes first, then the score
+        first = receive(ws, "cma_result")
+        assert first["id"] == 1 and first["valid"]
+        frame = receive(ws, "frame")
+        while frame["horse"] != "cma":
+            frame = receive(ws, "frame")
+        text = state["cma"]["curves"]["humerus"]
+        assert text.startswith("START ") and text.endswith(" END")
+        # (this trot's fore hooves never reach the ground with the trunk held at its standing
+        # height: the fore components are at their cap, so edit a hind curve)
+        ws.send(json.dumps({"v": 1, "type": "cma_set_curve", "curve": "femur",
+                            "piecewise": "START 0 MAX 30 0.3 MIN -20 0.8 WAVE 0 1 END",
+                            "id": 2}))
+        assert receive(ws, "cma_result")["score"] != first["score"]
+        ws.send(json.dumps({"v": 1, "type": "cma_set_curve", "curve": "humerus",
+                            "piecewise": "START 0 MAX -20 0.3 END", "id": 3}))
+        assert "MAX value -20 is below" in receive(ws, "error")["message"]
+        ws.send(json.dumps({"v": 1, "type": "cma", "enabled": False, "id": 4}))
+        assert receive(ws, "state")["cma"] is None

@@ -50,6 +50,7 @@ class LabServer:
         self._stop: asyncio.Event | None = None
         self._scoring: set[asyncio.Future] = set()
         # evolve from here: the run (one at a time) and the horse that shows its best
+        self.cma: Any = None  # CMA mode (lab.cma.CmaMode) while it is on
         self.evolution: Any = None
         self.evolved: LivePhysics | None = None
         self.evolved_motion: Any = None
@@ -91,6 +92,8 @@ class LabServer:
         while True:
             horses = [("hand", self.lab)] + ([("evolved", self.evolved)] if self.evolved
                                              else [])
+            if self.cma is not None:
+                horses.append(("cma", self.cma))
             for name, horse in horses:
                 horse.advance(period)
                 frame = horse.frame()
@@ -148,6 +151,13 @@ class LabServer:
                 await self._send(ws, reply("state", message_id, **self.state()))
             elif kind == "score":
                 self._start_score(ws, message_id)
+            elif kind in ("cma", "cma_set_curve", "cma_apply"):
+                self._cma_message(message)
+                self._after_edit(message_id)
+                await self._send(ws, reply("ack", message_id, of=kind))
+                self._broadcast_state()
+                if self.cma is not None and kind != "cma_apply":
+                    self._broadcast(reply("cma_result", message_id, **self.cma.score()))
             elif kind in ("evolve", "evolve_stop", "adopt", "discard"):
                 self._evolve_message(message)
                 self._after_edit(message_id)
@@ -178,7 +188,28 @@ class LabServer:
     def state(self) -> dict[str, Any]:
         """The `state` message's fields: the Lab's settings and the evolution's."""
         return {**self.lab.state(), "evolving": self.evolution is not None,
-                "evolved": self.evolved is not None}
+                "evolved": self.evolved is not None,
+                "cma": None if self.cma is None else self.cma.state()}
+
+    # ---- CMA mode --------------------------------------------------------------------
+    def _cma_message(self, m: dict[str, Any]) -> None:
+        from .cma import CmaMode
+
+        kind = m["type"]
+        if kind == "cma":
+            if not m["enabled"]:
+                self.cma = None
+            elif self.cma is None:
+                self.cma = CmaMode(self.lab, m.get("limb", "FL"))
+            elif "limb" in m:
+                self.cma.set_limb(m["limb"])
+            return
+        if self.cma is None:
+            raise LabError("CMA mode is off: send cma with enabled true first")
+        if kind == "cma_set_curve":
+            self.cma.set_curve(m["curve"], m["piecewise"])
+        else:  # cma_apply: the piecewise curves drive the physics horse
+            self.lab.set_motion(self.cma.motion())
 
     def _after_edit(self, message_id: int | None) -> None:
         if message_id is not None:

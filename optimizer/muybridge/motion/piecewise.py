@@ -210,3 +210,50 @@ class PiecewiseCurve:
         if pos < len(toks):
             raise fail(f"text after END: {toks[pos][0]!r}", toks[pos][1])
         return prev
+
+
+def piecewise_features(values: ArrayLike, decimals: int = 2, tolerance: float = 1.0,
+                       max_segments: int = 16) -> PiecewiseCurve:
+    """The piecewise description of one periodic cycle sampled at phases i/N (the CMA's
+    starting point when a curve comes from another representation).
+
+    START holds the phase-0 value; a knot goes at every local extremum of the samples, then,
+    while some sample is more than `tolerance` degrees off and there are fewer than
+    `max_segments` segments, at the sample worst off (the eased segments of eq 6.1 cannot
+    follow a shoulder between two extrema); a closing WAVE returns to the START value at phase
+    1 so the cycle joins up. Knots are MAX when they rise from the previous one, else MIN.
+    Values and positions are rounded to `decimals` (what a person edits)."""
+    y = np.asarray(values, dtype=np.float64)
+    if y.ndim != 1 or y.size < 4 or not np.isfinite(y).all():
+        raise PiecewiseError("need at least 4 finite samples of one cycle")
+    n = y.size
+    phase = np.arange(n) / n
+    # local extrema of the periodic samples; a flat run counts once, at its start
+    d = np.sign(np.diff(np.append(y, y[0])))
+    for i in range(n):  # a flat step keeps the previous step's direction
+        if d[i] == 0:
+            d[i] = d[i - 1]
+    knots = {i for i in range(1, n) if d[i] != d[i - 1] and d[i] != 0}
+
+    def build(indices: set[int]) -> PiecewiseCurve:
+        start = round(float(y[0]), decimals)
+        segments: list[Segment] = []
+        prev_value, prev_pos = start, 0.0
+        for i in sorted(indices):
+            pos, value = round(i / n, decimals), round(float(y[i]), decimals)
+            if pos <= prev_pos or pos >= 1.0:
+                continue
+            segments.append(Segment("MAX" if value >= prev_value else "MIN", value, pos))
+            prev_value, prev_pos = value, pos
+        segments.append(Segment("WAVE", start, 1.0))
+        return PiecewiseCurve(start, tuple(segments))
+
+    curve = build(knots)
+    while len(curve.segments) < max_segments:
+        error = np.abs(curve.evaluate(phase) - y)
+        worst = int(np.argmax(error))
+        if error[worst] <= tolerance or worst == 0 or worst in knots:
+            break
+        knots.add(worst)
+        curve = build(knots)
+    return curve
