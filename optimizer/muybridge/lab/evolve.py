@@ -22,6 +22,8 @@ from typing import Any
 
 import numpy as np
 
+from ..experiments.config import load_config
+from ..experiments.runner import motion_of, optimise
 from ..motion.fourier import fourier_fit
 from ..motion.gaitfile import ExprCurve, GaitMotion, write_gait
 from ..motion.sinusoids import Sinusoid, SumOfSinusoids
@@ -54,8 +56,6 @@ class Evolution:
 
     def __init__(self, lab: LivePhysics, workdir: str | Path, *, population: int = POPULATION,
                  generations: int = GENERATIONS, seed: int = 1) -> None:
-        from ..experiments.config import load_config
-
         if lab.symmetry != "SYM":
             raise LabError("evolve needs a SYM motion (the motion grammars write 12 curves)")
         self.workdir = Path(workdir)
@@ -93,8 +93,6 @@ class Evolution:
     def run(self, on_generation: Callable[[Generation], None]) -> dict[str, Any]:
         """Run to the end (or `stop()`); `on_generation` gets each generation's best. Returns
         {"stopped", "best_motion", "best_score", "summary"}."""
-        from ..experiments.runner import motion_of, optimise
-
         total = self.config.ge.generations
 
         def each(stats: Any, engine: Any) -> None:

@@ -31,6 +31,7 @@ import numpy as np
 from .. import biomech
 from ..errors import MuybridgeError
 from ..model import DEFAULT_MODEL, Skeleton, load_skeleton
+from ..model.drive import driven_slots
 from ..model.skeleton import LIMBS, Box
 from ..motion.bones import curve_names
 from ..motion.discrete import DiscreteCurve
@@ -464,8 +465,6 @@ def _sample_motion(motion: GaitMotion, points: int) -> dict[str, np.ndarray]:
 
 
 def _slots(horse) -> list[tuple[str, str, int, float]]:  # type: ignore[no-untyped-def]
-    from ..model.drive import driven_slots
-
     return driven_slots(horse.skeleton)
 
 

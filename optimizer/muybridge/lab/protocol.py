@@ -9,6 +9,8 @@ from functools import cache
 from pathlib import Path
 from typing import Any
 
+from jsonschema import Draft202012Validator
+
 from .live import LabError
 
 VERSION = 1
@@ -30,8 +32,6 @@ def schema() -> dict[str, Any]:
 
 @cache
 def _validator(kind: str, strict: bool):  # type: ignore[no-untyped-def]
-    from jsonschema import Draft202012Validator
-
     root = schema()
     body = dict(root["$defs"][kind])
     if strict:  # client messages: unknown fields are mistakes, not extensions
@@ -43,8 +43,6 @@ def _validator(kind: str, strict: bool):  # type: ignore[no-untyped-def]
 def check(message: object, side: str = "client") -> dict[str, Any]:
     """`message` if it is a valid `side` ("client" or "server") message, else ProtocolError
     with one line saying what is wrong."""
-    from jsonschema import Draft202012Validator
-
     root = schema()
     envelope = Draft202012Validator(root["$defs"]["envelope"])
     error = next(iter(envelope.iter_errors(message)), None)

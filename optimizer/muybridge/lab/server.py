@@ -24,9 +24,12 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import MuybridgeError
+from ..fitness.physics import PhysicsFitness
 from ..motion.gaitfile import GaitFileError, load_gait, write_gait
 from ..sim.kd import KdFileError, format_kd, load_kd
 from . import protocol
+from .cma import CmaMode
+from .evolve import Evolution
 from .live import FRAME_RATE, LabError, LabSettings, LivePhysics, _sample_motion
 from .protocol import ProtocolError, reply
 
@@ -193,8 +196,6 @@ class LabServer:
 
     # ---- CMA mode --------------------------------------------------------------------
     def _cma_message(self, m: dict[str, Any]) -> None:
-        from .cma import CmaMode
-
         kind = m["type"]
         if kind == "cma":
             if not m["enabled"]:
@@ -246,8 +247,6 @@ class LabServer:
             self.evolved = self.evolved_motion = None
 
     def _start_evolution(self, population: int, generations: int, seed: int) -> None:
-        from .evolve import Evolution
-
         if self.evolution is not None:
             raise LabError("an evolution is already running")
         workdir = self.save_dir / time.strftime("evolve-%Y%m%d-%H%M%S")
@@ -416,8 +415,6 @@ def apply_edit(lab: LivePhysics, m: dict[str, Any]) -> None:
 def score_motion(gait: object, config: Any, kd: dict[str, tuple[float, float]],
                  skeleton: Any) -> dict[str, Any]:
     """Simulate and score like `muybridge simulate` (the batch physics path)."""
-    from ..fitness.physics import PhysicsFitness
-
     start = time.perf_counter()
     with PhysicsFitness(config, skeleton=skeleton, kd=kd) as fitness:
         measured, _ = fitness.simulator.run_traced(gait)
