@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -13,9 +14,13 @@ from muybridge.motion.gaitfile import GaitFileError, gait_blocks_from_json, gait
 from muybridge.sim.control import GaitPlan, control_arrays
 
 
+TROT = Path(__file__).parents[2] / "data/optimised/trot-fr075.gait"
+
+
 @pytest.fixture(scope="module")
 def lab() -> LivePhysics:
-    return LivePhysics()
+    """The evolved Fr 0.75 trot, which stays up (the seed trot falls: see test_seed_falls)."""
+    return LivePhysics(TROT, froude=0.75)
 
 
 def run_cycles(lab: LivePhysics, cycles: float) -> list[dict]:
@@ -93,7 +98,7 @@ def test_dragged_point_moves_the_actual_curve(lab: LivePhysics) -> None:
 @pytest.mark.slow
 def test_a_weaker_spring_lags_more(lab: LivePhysics) -> None:
     lab.reset()
-    dof = "FL_elbow.flex"
+    dof = "FL_shoulder.flex"  # (the elbow's own spring is soft already; it rides its limit)
     k, b = lab.kd[dof]
 
     def lag() -> float:
@@ -152,3 +157,15 @@ def test_locks_hold_the_stance(lab: LivePhysics) -> None:
     assert set(lab.state()["locks"]) == {lab.horse.free_dofs[i] for i in fl}
     lab.lock("FL", False)
     assert lab.state()["locks"] == []
+
+
+def test_frames_say_when_the_run_turned_invalid() -> None:
+    """The seed trot falls (as `simulate` says): the frames name it, and a reset clears it."""
+    seed = LivePhysics()
+    frames = run_cycles(seed, 6)
+    assert frames[0]["invalid"] is None
+    assert frames[-1]["invalid"] in ("fall", "vertical_excursion")
+    first = next(f for f in frames if f["invalid"])
+    assert all(f["invalid"] == first["invalid"] for f in frames[frames.index(first):])
+    seed.reset()
+    assert seed.frame()["invalid"] is None

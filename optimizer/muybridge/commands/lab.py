@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import asyncio
+import os
 import signal
 from pathlib import Path
 
@@ -37,6 +38,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     s.add_argument("--token", help="the token clients must send (default: a random one)")
     s.add_argument("--info-file", metavar="FILE",
                    help="write {url, port, token, pid} here (mode 0600) once listening")
+    s.add_argument("--parent-pid", type=int, metavar="PID",
+                   help="stop when process PID is gone (the Godot Lab that started it)")
     s.set_defaults(handler=serve)
 
 
@@ -57,11 +60,26 @@ def serve(args: argparse.Namespace) -> CommandResult:
             write_info_file(args.info_file, s)
         print(f"lab: {s.url} token {s.token}", flush=True)
 
+    async def watch_parent(pid: int) -> None:
+        while True:
+            await asyncio.sleep(1.0)
+            try:
+                os.kill(pid, 0)
+            except ProcessLookupError:
+                server.stop()
+                return
+            except PermissionError:  # alive, another user's: keep going
+                pass
+
     async def main() -> None:
         loop = asyncio.get_running_loop()
         for sig in (signal.SIGINT, signal.SIGTERM):
             loop.add_signal_handler(sig, server.stop)
+        watcher = (asyncio.create_task(watch_parent(args.parent_pid))
+                   if args.parent_pid else None)
         await server.serve(ready)
+        if watcher is not None:
+            watcher.cancel()
 
     try:
         asyncio.run(main())

@@ -103,7 +103,7 @@ class CmaMode:
         return {"v": 1, "type": "frame", "horse": "cma", "t": self.time,
                 "phase": [float(x) for x in limb_phase], "bones": bones, "q": deg,
                 "q_target": deg, "hooves": hooves, "contact": contact, "heading": 0.0,
-                "speed": 0.0, "fallen": False, "applied": []}
+                "speed": 0.0, "fallen": False, "invalid": None, "applied": []}
 
     def _poses(self, offsets: np.ndarray) -> list[tuple[list, list, list, list]]:
         """One cycle of poses at POSE_SAMPLES gait phases: bones, hooves, contact, degrees."""

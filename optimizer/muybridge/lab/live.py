@@ -46,7 +46,7 @@ from ..sim.control import (
     motion_curves,
 )
 from ..sim.kd import load_kd
-from ..sim.measure import CONTACT_FORCE_FRACTION
+from ..sim.measure import CONTACT_FORCE_FRACTION, ValidityLimits
 from ..sim.mjcf import GRAVITY, BalanceSettings, ContactSettings, PhysicsSettings, build_mjcf
 from ..sim.simulator import SimConfig
 
@@ -54,10 +54,10 @@ LOCK_TIME = 0.25  # s at stance after a reset, as `simulate` (SimConfig.lock_tim
 RAMP_CYCLES = 1.0  # the motion ramps in over one cycle, as `simulate`
 FRAME_RATE = 60.0  # frames per second of simulation time
 TURN_RATE = math.radians(30.0)  # rad/s the heading set-point moves at
-FALLEN_HEIGHT = 0.5  # trunk below this fraction of its standing height: fallen
 DEFAULT_POINTS = 20  # data points per curve (the MDDE's, App. B.3.1)
 
 BALANCE_MODES = ("torques", "off")
+VALIDITY = ValidityLimits()  # what `simulate` calls invalid motion, checked live per frame
 
 
 class LabError(MuybridgeError):
@@ -132,6 +132,7 @@ class LivePhysics:
         self._body_ids = [m.body(b.name).id for b in sk.bones]
         self._sole = [m.site(f"{limb}_sole").id for limb in LIMBS]
         self._yaw_qpos = m.jnt_qposadr[m.joint("root_yaw").id]
+        self._tilt_qpos = [m.jnt_qposadr[m.joint(n).id] for n in ("root_pitch", "root_roll")]
         self._dof_limb = np.asarray(_limb_of_dofs(sk))[h.dof_index]
         self._touch = h.sensors["touch"]
         self._contact_force = CONTACT_FORCE_FRACTION * sk.total_mass * GRAVITY
@@ -170,7 +171,8 @@ class LivePhysics:
                     if isinstance(g, Box) else
                     {"type": "capsule", "start": list(g.start), "end": list(g.end),
                      "radius": g.radius})
-            bones.append({"name": b.name, "parent": b.parent, "geom": geom})
+            bones.append({"name": b.name, "parent": b.parent, "limb": b.limb, "role": b.role,
+                          "geom": geom})
         dof_names = sk.dof_names()
         free_index = {int(d): i for i, d in enumerate(h.dof_index)}
         curves: dict[str, list[dict]] = {name: [] for name in self.curves}
@@ -203,7 +205,9 @@ class LivePhysics:
     # ---- edits ---------------------------------------------------------------------------
     def set_point(self, curve: str, index: int, value: float) -> None:
         values = self._curve(curve).copy()
-        if not 0 <= index < values.size:
+        if isinstance(index, float) and index.is_integer():  # JSON 3.0 is the integer 3
+            index = int(index)
+        if not isinstance(index, int) or not 0 <= index < values.size:
             raise LabError(f"point index {index} outside 0..{values.size - 1}")
         values[index] = _finite(value, "value")
         self.set_curve(curve, values)
@@ -302,6 +306,7 @@ class LivePhysics:
         self._mj.mj_resetData(self.model, self.data)
         self._mj.mj_forward(self.model, self.data)
         self.clock = _Clock()
+        self.invalid: str | None = None  # the first validity limit crossed since the reset
 
     def pause(self, paused: bool) -> None:
         self.paused = bool(paused)
@@ -355,7 +360,9 @@ class LivePhysics:
         released = d.time >= LOCK_TIME - 1e-12
         phase = ([float((c.phase - o) % 1.0) for o in self.settings.offsets] if released
                  else [-1.0] * 4)
-        trunk_z = float(d.xpos[self._body_ids[0], 2])
+        now = self._invalid_now()
+        if self.invalid is None and now is not None:
+            self.invalid = now
         vel = d.qvel[:2]
         frame = {
             "v": 1, "type": "frame", "t": float(d.time), "phase": phase,
@@ -366,12 +373,28 @@ class LivePhysics:
             "contact": [bool(f > self._contact_force) for f in touch],
             "heading": math.degrees(float(d.qpos[self._yaw_qpos])),
             "speed": float(math.hypot(vel[0], vel[1])),
-            "fallen": trunk_z < FALLEN_HEIGHT * self._stand_height
-                      or not np.isfinite(d.qpos).all(),
+            "fallen": now in ("unstable", "flip", "fall"), "invalid": self.invalid,
             "applied": c.applied,
         }
         c.applied = []
         return frame
+
+    def _invalid_now(self) -> str | None:
+        """Which of `simulate`'s validity limits (`sim.measure.ValidityLimits`) the trunk
+        crosses at this instant, in their order: unstable, flip, fall, vertical_excursion."""
+        d, lim = self.data, VALIDITY
+        if not (np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all()):
+            return "unstable"
+        w, x, y, z = d.xquat[self._body_ids[0]]
+        if not 1 - 2 * (x * x + y * y) > lim.min_up_z:
+            return "flip"
+        height = float(d.xpos[self._body_ids[0], 2]) - self._stand_height
+        pitch, roll = (abs(math.degrees(float(d.qpos[a]))) for a in self._tilt_qpos)
+        if height < -lim.max_sag or pitch > lim.max_pitch_deg or roll > lim.max_roll_deg:
+            return "fall"
+        if height > lim.max_rise:
+            return "vertical_excursion"
+        return None
 
     # ---- what the score and the saved files use ---------------------------------------
     def gait_motion(self) -> GaitMotion:

@@ -15,6 +15,7 @@ import contextlib
 import hmac
 import json
 import os
+import re
 import secrets
 import time
 import tomllib
@@ -326,6 +327,7 @@ class LabServer:
         job.add_done_callback(self._scoring.discard)
 
     def save(self, name: str) -> dict[str, str]:
+        _check_name(name)
         lab = self.lab
         self.save_dir.mkdir(parents=True, exist_ok=True)
         gait_file = self.save_dir / f"{name}.gait"
@@ -348,6 +350,7 @@ class LabServer:
                 "lab_file": str(lab_file), "command": command}
 
     def load(self, name: str) -> None:
+        _check_name(name)
         lab_file = self.save_dir / f"{name}.lab.toml"
         try:
             table = tomllib.loads(lab_file.read_text(encoding="utf-8"))
@@ -448,6 +451,13 @@ def simulate_command(gait_file: Path, kd_file: Path, s: LabSettings,
     return " ".join(parts)
 
 
+def _check_name(name: str) -> None:
+    """A save name is a bare file name: never a path, never a line break (the schema's `$`
+    lets a trailing newline through in Python's re)."""
+    if not re.fullmatch(r"[A-Za-z0-9_-]{1,64}", name):
+        raise ProtocolError(f"bad save name {name!r}: 1-64 of A-Z a-z 0-9 _ -")
+
+
 def _peek_id(text: str | bytes) -> int | None:
     """The message's id if it has a usable one, so even a rejected message's error carries it."""
     if not isinstance(text, str) or len(text) > protocol.MAX_MESSAGE_BYTES:
@@ -456,6 +466,8 @@ def _peek_id(text: str | bytes) -> int | None:
         value = json.loads(text).get("id")
     except (ValueError, AttributeError, RecursionError):
         return None
+    if isinstance(value, float) and value.is_integer():  # JSON 7.0 is the integer 7
+        value = int(value)
     return value if isinstance(value, int) and not isinstance(value, bool) and value >= 0 \
         else None
 
