@@ -169,3 +169,24 @@ def test_frames_say_when_the_run_turned_invalid() -> None:
     assert all(f["invalid"] == first["invalid"] for f in frames[frames.index(first):])
     seed.reset()
     assert seed.frame()["invalid"] is None
+
+
+@pytest.mark.slow
+def test_the_readme_walkthrough() -> None:
+    """README "Tuning the seed trot by hand": three curve shifts take the seed trot from a
+    fall to valid (and backwards) motion at Fr 0.75."""
+    from muybridge.lab.server import score_motion
+
+    lab = LivePhysics(froude=0.75)
+
+    def score() -> dict:
+        return score_motion(lab.gait_motion(), lab.score_config(), dict(lab.kd), lab.skeleton)
+
+    assert score()["invalid_reason"] == "fall"
+    lab.set_curve("scapula", lab.curves["scapula"] - 8)
+    lab.set_curve("humerus", lab.curves["humerus"] - 8)
+    assert score()["invalid_reason"] == "fall"
+    lab.set_curve("radius", lab.curves["radius"] + 16)
+    result = score()
+    assert result["valid"] and set(result["out_of_range"]) >= {"stride_fore"}
+    assert result["measured"]["velocity"] < -0.5
