@@ -19,7 +19,7 @@ TROT = Path(__file__).parents[2] / "data/optimised/trot-fr075.gait"
 
 @pytest.fixture(scope="module")
 def lab() -> LivePhysics:
-    """The evolved Fr 0.75 trot, which stays up (the seed trot falls: see test_seed_falls)."""
+    """The evolved Fr 0.75 trot, which stays up (the seed trot falls: test_frames_say_when_the_run_turned_invalid)."""
     return LivePhysics(TROT, froude=0.75)
 
 
