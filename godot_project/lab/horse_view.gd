@@ -3,6 +3,9 @@
 ## sets each bone frame's world transform from frame.bones. The stylised look of the MDDE
 ## (thesis §7.2.3: "clearly shows individual bone movement"): left limbs lighter than right,
 ## hooves green while on the ground (frame.contact), dark while in the air.
+## Two other looks: `ghost` (the evolve-from-here horse: one translucent blue), and `focus`
+## (the CMA mode's kinematic horse, thesis §7.1: the selected limb's bones opaque, each in the
+## colour of its curve in the CMA curve plot, the rest of the horse faint and translucent).
 extends Node3D
 
 const Coords := preload("res://lab/lab_coords.gd")
@@ -12,10 +15,16 @@ const RIGHT_COLOUR := Color(0.55, 0.4, 0.28)
 const HOOF_AIR := Color(0.16, 0.17, 0.2)
 const HOOF_GROUND := Color(0.2, 0.85, 0.3)
 
-## the evolve-from-here horse: one translucent colour, drawn over the hand-made one
+const DIM := Color(0.55, 0.57, 0.62, 0.22)  ## focus look: the bones not in focus
+
+## the evolve-from-here horse: one translucent colour, beside the hand-made one
 var ghost := false
+## the CMA look: per-bone materials, one limb in focus (set_focus)
+var focus := false
 var frames: Array[Node3D] = []  ## per bone
 var _hoof_materials: Array[StandardMaterial3D] = []  ## per limb
+var _bone_materials: Array[StandardMaterial3D] = []  ## per bone (focus look)
+var _focus_limb := -1
 var _model: RefCounted = null
 
 
@@ -25,6 +34,7 @@ func build(model: RefCounted) -> void:
 		child.queue_free()
 	frames.clear()
 	_hoof_materials.clear()
+	_bone_materials.clear()
 	_model = model
 	var trunk := _material(TRUNK_COLOUR)
 	var left := _material(LEFT_COLOUR)
@@ -43,10 +53,28 @@ func build(model: RefCounted) -> void:
 			mat = left if model.LIMBS[limb].ends_with("L") else right
 			if i == model.hoof[limb]:
 				mat = _hoof_materials[limb]
+		if focus:
+			mat = _material(DIM)
+			mat.transparency = BaseMaterial3D.TRANSPARENCY_ALPHA
+			_bone_materials.append(mat)
 		var mesh := _geometry(bone.get("geom", {}))
 		if mesh != null:
 			mesh.material_override = mat
 			frame.add_child(mesh)
+
+
+## Focus look: limb `l` (0..3) opaque, bone i in colours[i] (a bone without one: light grey),
+## every other bone faint.
+func set_focus(l: int, colours: Dictionary) -> void:
+	_focus_limb = l
+	for i in _bone_materials.size():
+		var m := _bone_materials[i]
+		var on: bool = _model != null and _model.limb_of_bone(i) == l
+		var c: Color = colours.get(i, Color(0.85, 0.85, 0.82)) if on else DIM
+		m.albedo_color = c
+		m.transparency = BaseMaterial3D.TRANSPARENCY_DISABLED if on else BaseMaterial3D.TRANSPARENCY_ALPHA
+		m.emission_enabled = on
+		m.emission = c * 0.35
 
 
 ## Poses the bones from one frame message.
@@ -56,6 +84,10 @@ func apply(frame: Dictionary) -> void:
 		frames[i].transform = Coords.bone(bones[i])
 	var contact: Array = frame.contact
 	for l in mini(contact.size(), _hoof_materials.size()):
+		if focus:
+			if l == _focus_limb and _model != null:  # the focus limb's hoof shows its contact
+				_bone_materials[_model.hoof[l]].albedo_color = HOOF_GROUND if contact[l] else HOOF_AIR
+			continue
 		_hoof_materials[l].albedo_color = Color(HOOF_GROUND if contact[l] else HOOF_AIR, 0.6 if ghost else 1.0)
 
 

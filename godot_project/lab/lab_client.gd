@@ -17,7 +17,8 @@ signal score_result(msg: Dictionary)
 signal saved(msg: Dictionary)
 signal evolve_progress(msg: Dictionary)
 signal evolve_done(msg: Dictionary)
-signal other(msg: Dictionary)  ## a valid server message the Lab has no panel for (cma_result)
+signal cma_result(msg: Dictionary)
+signal other(msg: Dictionary)  ## a valid server message the Lab has no panel for
 ## something on this side went wrong: an invalid incoming or outgoing message
 signal problem(text: String)
 
@@ -55,6 +56,13 @@ func close() -> void:
 	_ws = null
 	status = Status.IDLE
 	authenticated = false
+
+
+## Leaving the tree (the Lab closes): the socket goes first, so that a server being stopped
+## (lab_service.gd, a sibling that leaves after this node) need not wait for our close
+## handshake, which nobody would answer.
+func _exit_tree() -> void:
+	close()
 
 
 func is_open() -> bool:
@@ -130,6 +138,7 @@ func _receive(text: String) -> void:
 		"saved": saved.emit(msg)
 		"evolve_progress": evolve_progress.emit(msg)
 		"evolve_done": evolve_done.emit(msg)
+		"cma_result": cma_result.emit(msg)
 		_: other.emit(msg)
 
 

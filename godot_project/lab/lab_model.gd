@@ -1,8 +1,9 @@
 ## What `welcome.model` (docs/lab-protocol.md) means for the Lab's views: bone indices by name,
 ## the bones of each limb (top to hoof), the girdle joint the limb plots measure from, and
 ## which DOF (index into frame.q) and sign each bone curve drives.
-## The protocol gives bones no limb: the MJCF bodies are named LIMB_role (FL_humerus ...), and
-## the limb chains are read from those names.
+## Each bone of welcome.model names its `limb` (FL, FR, HL, HR, or null for the trunk and neck)
+## and its `role` (scapula, humerus, ..., hoof); the limb chains are read from those, in the
+## model's order (a parent before its children: the girdle first, the hoof last).
 extends RefCounted
 
 const LIMBS: PackedStringArray = ["FL", "FR", "HL", "HR"]
@@ -42,26 +43,48 @@ func _read(model: Dictionary) -> void:
 	for limb in LIMBS:
 		var chain := PackedInt32Array()
 		for i in bones.size():
-			if names[i].begins_with(limb + "_"):
+			if str(bones[i].get("limb")) == limb:  # null (trunk, neck) reads "<null>"
 				chain.append(i)
 		chains.append(chain)
 		var g := chain[0] if not chain.is_empty() else root
+		var h := chain[-1] if not chain.is_empty() else root
 		for i in chain:
-			if names[i].contains("humerus") or names[i].contains("femur"):
+			if role(i) in ["humerus", "femur"]:
 				g = i
+			elif role(i) == "hoof":
+				h = i
 		girdle.append(g)
-		hoof.append(chain[-1] if not chain.is_empty() else root)
+		hoof.append(h)
+
+
+## A bone's role in its limb or the trunk (scapula, humerus, ..., hoof; thoracic ...).
+func role(i: int) -> String:
+	return str(bones[i].get("role", ""))
+
+
+## The bone curves that drive `limb`'s joints, from the girdle down (the order of their DOFs
+## in frame.q): scapula, humerus, radius, metacarpus, fore_pastern for a fore limb.
+func limb_curves(limb: String) -> PackedStringArray:
+	var by_dof := {}
+	for c in curves:
+		for e in curves[c]:
+			if str(e.get("limb", "")) == limb:
+				by_dof[dofs.find(str(e.dof))] = c
+	var keys := by_dof.keys()
+	keys.sort()
+	var out := PackedStringArray()
+	for k in keys:
+		out.append(by_dof[k])
+	return out
 
 
 func bone_index(name: String) -> int:
 	return _index.get(name, -1)
 
 
+## The limb (0..3) a bone belongs to, -1 for the trunk and neck.
 func limb_of_bone(i: int) -> int:
-	for l in LIMBS.size():
-		if i in chains[l]:
-			return l
-	return -1
+	return LIMBS.find(str(bones[i].get("limb")))
 
 
 func curve_names() -> PackedStringArray:

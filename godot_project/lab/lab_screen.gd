@@ -4,6 +4,10 @@
 ## the status line below, and a message box for a Lab that cannot run. It only builds and
 ## lays out; scenes/lab.gd connects it to the server. A panel hidden from the Panels menu
 ## takes its column with it when the column is left empty, so the 3D view gets the room.
+## Two modes (the top bar's MDDE / CMA switch): the MDDE's panels, or the CMA's (thesis §7.1:
+## the CMA controls, its bone curves under the 3D view, the hoof path and the CMA score on the
+## right); the Gait panel belongs to both. The Panels menu lists every panel; those of the
+## other mode are greyed out there.
 extends Control
 
 const HorseView := preload("res://lab/horse_view.gd")
@@ -19,6 +23,18 @@ const MotionCurvePlot := preload("res://lab/panels/motion_curve_plot.gd")
 const CurveEditPlot := preload("res://lab/panels/curve_edit_plot.gd")
 const LimbPlot := preload("res://lab/panels/limb_plot.gd")
 const HoofTimingPlot := preload("res://lab/panels/hoof_timing_plot.gd")
+const CmaPanel := preload("res://lab/panels/cma_panel.gd")
+const CmaCurvesPlot := preload("res://lab/panels/cma_curves_plot.gd")
+const CmaScorePlot := preload("res://lab/panels/cma_score_plot.gd")
+const CmaPathPlot := preload("res://lab/panels/cma_path_plot.gd")
+const CmaOverlay := preload("res://lab/cma_overlay.gd")
+const MODES: PackedStringArray = ["MDDE", "CMA"]
+## the panels of CMA mode, and those of both modes; every other one is the MDDE's
+const CMA_PANELS: PackedStringArray = ["CMA", "CMA curves", "Hoof path", "CMA score"]
+const BOTH_MODES: PackedStringArray = ["Gait"]
+## the evolved horse is drawn this far to the right of the hand-made one (Godot frame: +X is the
+## right of a horse at heading 0; turned with the heading), so that both are seen
+const EVOLVED_OFFSET := Vector3(1.4, 0.0, 0.0)
 const LIMBS: PackedStringArray = ["FL", "FR", "HL", "HR"]
 const FONT_SIZE := 14
 ## off until asked for from the Panels menu: not one of the MDDE's, and no room in 720 px
@@ -28,9 +44,12 @@ signal request(msg: Dictionary)  ## a control panel wants this message sent
 signal curve_selected(curve: String)
 signal limb_selected(limb: String)
 signal retry  ## the message box's "Try again"
+signal mode_selected(mode: String)  ## the MDDE / CMA switch was pressed
 
 var horse: Node3D
 var ghost: Node3D  ## the evolve-from-here horse
+var cma_horse: Node3D  ## CMA mode's kinematic horse (frames with "horse": "cma")
+var cma_overlay: MeshInstance3D  ## its hoof trail and cycle boxes
 var camera: Camera3D
 var stage: Node3D
 var panels := {}  ## title -> the panel (a PanelContainer)
@@ -44,13 +63,21 @@ var motion_plot: Control
 var edit_plot: Control
 var limb_plots: Array[Control] = []
 var timing_plot: Control
+var cma_panel: VBoxContainer
+var cma_curves: Control
+var cma_score: Control
+var cma_path: Control
 var plots: Array[Control] = []
+var mode := "MDDE"
+var mode_buttons := {}  ## mode -> Button
 var curve_option: OptionButton
 var limb_option: OptionButton
 var message: PanelContainer
 var message_label: Label
 var _columns: Array[Control] = []
 var _panel_menu: MenuButton
+var _wanted := {}  ## title -> shown when its mode is on (the Panels menu's check)
+var _bottom: HBoxContainer
 
 
 func _init() -> void:
@@ -65,11 +92,34 @@ func show_message(text: String) -> void:
 
 
 func set_panel_visible(title: String, on: bool) -> void:
-	(panels[title] as Control).visible = on
+	_wanted[title] = on
+	_refresh_panels()
+
+
+## MDDE or CMA: which panels are shown (the 3D view's horses are scenes/lab.gd's).
+func set_mode(m: String) -> void:
+	mode = m
+	for k in mode_buttons:
+		(mode_buttons[k] as Button).set_pressed_no_signal(k == m)
+	_bottom.custom_minimum_size.y = 330 if m == "CMA" else 214
+	_refresh_panels()
+
+
+func panel_mode(title: String) -> String:
+	if title in BOTH_MODES:
+		return "both"
+	return "CMA" if title in CMA_PANELS else "MDDE"
+
+
+func _refresh_panels() -> void:
 	var popup := _panel_menu.get_popup()
-	for i in popup.item_count:
-		if popup.get_item_text(i) == title:
-			popup.set_item_checked(i, on)
+	for title in panels:
+		var in_mode := panel_mode(title) in ["both", mode]
+		(panels[title] as Control).visible = _wanted.get(title, true) and in_mode
+		for i in popup.item_count:
+			if popup.get_item_text(i) == title:
+				popup.set_item_checked(i, _wanted.get(title, true))
+				popup.set_item_disabled(i, not in_mode)
 	for column in _columns:
 		var inner: Node = column.get_child(0) if column is ScrollContainer else column
 		column.visible = inner.get_children().any(func(c: Node) -> bool: return c is Control and c.visible)
@@ -99,8 +149,10 @@ func _build() -> void:
 	score_panel = ScorePanel.new()
 	save_panel = SavePanel.new()
 	evolve_panel = EvolvePanel.new()
-	for p in [gait_panel, kd_panel, score_panel, save_panel, evolve_panel]:
+	cma_panel = CmaPanel.new()
+	for p in [gait_panel, kd_panel, score_panel, save_panel, evolve_panel, cma_panel]:
 		p.request.connect(request.emit)
+	left.add_child(_panel("CMA", cma_panel))
 	left.add_child(_panel("Gait", gait_panel, true, [gait_panel.reset, gait_panel.pause]))
 	left.add_child(_panel("Spring-dampers", kd_panel))
 	left.add_child(_panel("Score", score_panel, true, [score_panel.score]))
@@ -116,10 +168,13 @@ func _build() -> void:
 	bottom.custom_minimum_size.y = 214
 	bottom.add_theme_constant_override("separation", 2)
 	centre.add_child(bottom)
+	_bottom = bottom
 	motion_plot = MotionCurvePlot.new()
 	edit_plot = CurveEditPlot.new()
+	cma_curves = CmaCurvesPlot.new()
 	bottom.add_child(_panel("Motion curve", motion_plot, false))
 	bottom.add_child(_panel("Curve edit", edit_plot, false))
+	bottom.add_child(_panel("CMA curves", cma_curves, false))
 	# right: the limb and hoof visualisations
 	var right := VBoxContainer.new()
 	right.custom_minimum_size.x = 320
@@ -133,7 +188,11 @@ func _build() -> void:
 		right.add_child(_panel(titles[mode], plot, false))
 	timing_plot = HoofTimingPlot.new()
 	right.add_child(_panel("Hoof timing", timing_plot, false))
-	plots.assign([motion_plot, edit_plot] + limb_plots + [timing_plot])
+	cma_path = CmaPathPlot.new()
+	right.add_child(_panel("Hoof path", cma_path, false))
+	cma_score = CmaScorePlot.new()
+	right.add_child(_panel("CMA score", cma_score, false))
+	plots.assign([motion_plot, edit_plot] + limb_plots + [timing_plot, cma_curves, cma_path, cma_score])
 	for p in plots:
 		p.size_flags_horizontal = Control.SIZE_EXPAND_FILL
 		p.size_flags_vertical = Control.SIZE_EXPAND_FILL
@@ -145,7 +204,8 @@ func _build() -> void:
 	for title in panels:
 		_panel_menu.get_popup().add_check_item(title)
 	for title in panels:
-		set_panel_visible(title, not title in HIDDEN_AT_START)
+		_wanted[title] = not title in HIDDEN_AT_START
+	set_mode("MDDE")
 
 
 func _top_bar() -> Control:
@@ -157,6 +217,18 @@ func _top_bar() -> Control:
 	title.text = "Motion Lab"
 	title.add_theme_font_size_override("font_size", 16)
 	row.add_child(title)
+	var group := ButtonGroup.new()
+	for m in MODES:
+		var b := Button.new()
+		b.text = m
+		b.toggle_mode = true
+		b.button_group = group
+		b.focus_mode = Control.FOCUS_NONE
+		b.tooltip_text = "the physics horse and its panels (thesis §7.2)" if m == "MDDE" \
+			else "one limb, kinematic, its piecewise curves edited live (thesis §7.1)"
+		b.pressed.connect(func() -> void: mode_selected.emit(m))
+		mode_buttons[m] = b
+		row.add_child(b)
 	_panel_menu = MenuButton.new()
 	_panel_menu.text = "Panels ▾"
 	_panel_menu.flat = false
@@ -215,6 +287,15 @@ func _view() -> Control:
 	ghost.ghost = true
 	ghost.visible = false
 	viewport.add_child(ghost)
+	cma_horse = HorseView.new()
+	cma_horse.name = "CmaHorse"
+	cma_horse.focus = true
+	cma_horse.visible = false
+	viewport.add_child(cma_horse)
+	cma_overlay = CmaOverlay.new()
+	cma_overlay.name = "CmaTrail"
+	cma_overlay.visible = false
+	viewport.add_child(cma_overlay)
 	camera = LabCamera.new()
 	camera.name = "Camera"
 	camera.current = true

@@ -1,7 +1,8 @@
 ## Finds the Motion Lab's Python service, or starts it: `muybridge lab serve --port 0
 ## --info-file F --save-dir D` (docs/lab-protocol.md). The server writes F ({url, port, token,
 ## pid}) once it listens; this node polls for it and then emits `found`. The process it started
-## is killed when the node leaves the tree (the Lab closes), so no server outlives its window.
+## is killed when the node leaves the tree (the Lab closes), and it is given `--parent-pid`, so
+## no server outlives its window even when the Lab is killed hard.
 ##   MUYBRIDGE_LAB_URL + MUYBRIDGE_LAB_TOKEN   use a server that is already running
 ##   MUYBRIDGE_LAB_CMD                         the muybridge executable (else <repo>/.venv/bin/muybridge)
 ##   MUYBRIDGE_LAB_SAVE_DIR                    where `save` writes (else <repo>/out/lab)
@@ -41,7 +42,7 @@ func start() -> void:
 		return
 	if reuse_running:
 		var info := read_info()
-		if not info.is_empty() and OS.is_process_running(int(info.pid)):
+		if not info.is_empty() and process_alive(int(info.pid)):
 			found.emit.call_deferred(str(info.url), str(info.token))
 			return
 	start_own()
@@ -60,8 +61,10 @@ func start_own() -> void:
 		DirAccess.remove_absolute(info_file)  # a stale address must not be taken for the new one
 	var dir := save_dir if save_dir != "" else default_save_dir()
 	DirAccess.make_dir_recursive_absolute(dir)
+	# --parent-pid: the server stops by itself when this process ends, even when it is killed
+	# too hard for _exit_tree to run
 	var args := PackedStringArray(["lab", "serve", "--port", "0", "--info-file", info_file,
-		"--save-dir", dir])
+		"--save-dir", dir, "--parent-pid", str(OS.get_process_id())])
 	for a in server_args:
 		var in_repo := repo_root().path_join(a)
 		args.append(in_repo if a.is_relative_path() and FileAccess.file_exists(in_repo) else a)
@@ -77,6 +80,16 @@ func start_own() -> void:
 	_output = ""
 	starting = true
 	_started_ms = Time.get_ticks_msec()
+
+
+## Whether a process that is not ours runs: OS.is_process_running waits on the pid, which for
+## a process this one did not start logs an error (ECHILD); `kill -0` only asks.
+static func process_alive(process_id: int) -> bool:
+	if process_id <= 0:
+		return false
+	if OS.get_name() in ["Linux", "macOS", "FreeBSD", "NetBSD", "OpenBSD", "BSD"]:
+		return OS.execute("kill", ["-0", str(process_id)]) == 0
+	return OS.is_process_running(process_id)
 
 
 ## The muybridge executable: $MUYBRIDGE_LAB_CMD, else the repository's virtual environment.

@@ -25,6 +25,7 @@ var history: FrameHistory = null
 var state: Dictionary = {}  ## the server's last state
 var limb := "FL"  ## the selected limb
 var neck_offset := 0.0  ## state.offsets[0]: see phase_of
+var title_inset := 0.0  ## px at the right end of the title row kept free (buttons there)
 
 
 func _font() -> Font:
@@ -38,8 +39,8 @@ func draw_frame(text: String = title, right_text: String = "") -> Rect2:
 	var right_w := 0.0
 	if right_text != "":
 		right_w = _font().get_string_size(right_text, HORIZONTAL_ALIGNMENT_LEFT, -1, LABEL_SIZE).x
-		draw_string(_font(), Vector2(size.x - 8.0 - right_w, 17), right_text, HORIZONTAL_ALIGNMENT_LEFT, -1, LABEL_SIZE, DIM_TEXT)
-	draw_string(_font(), Vector2(8, 17), text, HORIZONTAL_ALIGNMENT_LEFT, maxf(size.x - 24.0 - right_w, 10.0),
+		draw_string(_font(), Vector2(size.x - 8.0 - title_inset - right_w, 17), right_text, HORIZONTAL_ALIGNMENT_LEFT, -1, LABEL_SIZE, DIM_TEXT)
+	draw_string(_font(), Vector2(8, 17), text, HORIZONTAL_ALIGNMENT_LEFT, maxf(size.x - 24.0 - title_inset - right_w, 10.0),
 		TITLE_SIZE, TEXT, TextServer.JUSTIFICATION_NONE)
 	return Rect2(LEFT, 28.0, size.x - LEFT - 10.0, size.y - 28.0 - 20.0)
 

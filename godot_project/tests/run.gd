@@ -6,8 +6,9 @@
 ## exits 0 when all passed, 1 when any failed, 2 when nothing ran. A test that calls
 ## skip(reason) (something it needs is missing) is reported as `skip` and counted apart, never
 ## as passed (the summary adds `, N skipped`). A test fails on a failed check, on any engine or script error logged while it runs, or when it does not finish within
-## --timeout-ms (default TEST_TIMEOUT_MS; a script error inside a coroutine can leave a test
-## waiting forever).
+## --timeout-ms (default: the test script's own `const TEST_TIMEOUT_MS` if it has one, else
+## this runner's TEST_TIMEOUT_MS; a script error inside a coroutine can leave a test waiting
+## forever).
 ## tools/godot-test.sh wraps this in `timeout` and also fails on SCRIPT ERROR lines.
 extends SceneTree
 
@@ -64,11 +65,13 @@ func _run() -> void:
 			failed.append("%s: cannot load the script %s" % [short, "; ".join(load_errors)])
 			print("FAIL  %s (does not load)" % short)
 			continue
+		var timeout_ms := int(options.timeout_ms) if options.timeout_ms != "" \
+			else int(script.get_script_constant_map().get("TEST_TIMEOUT_MS", TEST_TIMEOUT_MS))
 		for method in _test_methods(script):
 			var name := "%s::%s" % [short, method]
 			if options.filter != "" and not name.contains(options.filter):
 				continue
-			var problems := await _run_one(script, method, int(options.timeout_ms))
+			var problems := await _run_one(script, method, timeout_ms)
 			if problems.size() == 1 and problems[0].begins_with("SKIP "):
 				skipped += 1
 			elif problems.is_empty():
@@ -143,7 +146,7 @@ func _discover(dir: String) -> PackedStringArray:
 
 
 func _parse_options(args: PackedStringArray) -> Dictionary:
-	var options := {"dir": "res://tests", "filter": "", "timeout_ms": str(TEST_TIMEOUT_MS)}
+	var options := {"dir": "res://tests", "filter": "", "timeout_ms": ""}
 	var i := 0
 	while i < args.size():
 		var key := args[i].trim_prefix("--").replace("-", "_")

@@ -3,6 +3,9 @@
 ## reads them. Press on a dot to select it (it turns green) and drag it up or down; the new
 ## value goes to the server throttled while dragging and once more on release (`edited`).
 ## Up/Down nudge the selected point by 1° (Shift: 5°), Left/Right select its neighbours.
+## The buttons in the title row shift the whole curve down or up by 5° or 1° (`shifted`: one
+## set_curve with every value moved), e.g. to lower a scapula curve that holds the limb too far
+## forward.
 extends "res://lab/plot_canvas.gd"
 
 const BSpline := preload("res://lab/bspline.gd")
@@ -14,6 +17,10 @@ const SELECTED := Color(0.25, 0.95, 0.35)  ## the selected one green
 
 ## (curve, index, value in degrees, final: the mouse was released)
 signal edited(curve: String, index: int, value: float, final: bool)
+## (curve, every data point moved by the same amount)
+signal shifted(curve: String, values: Array)
+
+const SHIFTS := [-5.0, -1.0, 1.0, 5.0]
 
 var curve := ""
 var selected := -1
@@ -24,10 +31,46 @@ var _last_sent_ms := 0
 var _unsent := false
 
 
+var shift_buttons: Array[Button] = []
+
+
 func _ready() -> void:
 	custom_minimum_size = Vector2(260, 180)
 	focus_mode = Control.FOCUS_CLICK
 	mouse_default_cursor_shape = Control.CURSOR_POINTING_HAND
+	var row := HBoxContainer.new()
+	row.add_theme_constant_override("separation", 2)
+	for d in SHIFTS:
+		var b := Button.new()
+		b.text = ("%+.0f°" % d).replace("-", "−")
+		b.tooltip_text = "shift the whole curve %s by %.0f°" % ["up" if d > 0 else "down", absf(d)]
+		b.focus_mode = Control.FOCUS_NONE
+		b.add_theme_font_size_override("font_size", 11)
+		b.custom_minimum_size = Vector2(30, 20)
+		b.pressed.connect(shift.bind(d))
+		shift_buttons.append(b)
+		row.add_child(b)
+	add_child(row)
+	var w := row.get_combined_minimum_size().x
+	row.set_anchors_preset(Control.PRESET_TOP_RIGHT)
+	row.offset_left = -w - 4.0
+	row.offset_right = -4.0
+	row.offset_top = 3.0
+	row.offset_bottom = 24.0
+	title_inset = w + 6.0
+
+
+## Moves every data point of the curve by `degrees` (the title row's buttons).
+func shift(degrees: float) -> void:
+	if _points.is_empty() or curve == "":
+		return
+	var values := []
+	for i in _points.size():
+		_points[i] = clampf(_points[i] + degrees, -180.0, 180.0)
+		values.append(snappedf(_points[i], 0.01))
+	_fit_range()
+	shifted.emit(curve, values)
+	queue_redraw()
 
 
 ## The data points from a state message (not while a drag is under way).
@@ -137,10 +180,7 @@ func _draw() -> void:
 	if _points.is_empty():
 		draw_frame("Curve edit: waiting for the motion")
 		return
-	var right := ""
-	if selected >= 0:
-		right = "point %d: %+.1f°" % [selected, _points[selected]]
-	var rect := draw_frame("Curve edit: %s" % curve, right)
+	var rect := draw_frame("Curve edit: %s" % curve)
 	draw_axes(rect, _range.x, _range.y)
 	for i in _points.size():
 		var x := rect.position.x + rect.size.x * i / _points.size()
@@ -161,3 +201,5 @@ func _draw() -> void:
 			draw_circle(p, 7.0, SELECTED)
 		else:
 			draw_circle(p, 4.5, POINT)
+	if selected >= 0:  # inside the plot: the title row has the shift buttons
+		draw_legend(rect, [["point %d: %+.1f°" % [selected, _points[selected]], SELECTED]])

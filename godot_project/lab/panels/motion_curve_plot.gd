@@ -14,6 +14,9 @@ func _ready() -> void:
 
 func _draw() -> void:
 	var dof: Dictionary = model.curve_dof(curve, limb) if model != null and curve != "" else {}
+	if dof.is_empty() and model != null and curve != "":
+		draw_frame("Motion curve: %s drives no %s joint" % [curve, limb])
+		return
 	if dof.is_empty() or history == null or history.is_empty():
 		draw_frame("Motion curve: waiting for frames")
 		return

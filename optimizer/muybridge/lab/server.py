@@ -66,8 +66,10 @@ class LabServer:
         from websockets.asyncio.server import serve
 
         self._stop = asyncio.Event()
+        # close_timeout: on stop, a client that does not answer the close handshake holds the
+        # shutdown up for at most this long (websockets' default is 10 s per connection)
         async with serve(self._connection, HOST, self.port, max_size=TRANSPORT_LIMIT,
-                         ping_interval=20, ping_timeout=20) as server:
+                         ping_interval=20, ping_timeout=20, close_timeout=1) as server:
             self.port = next(iter(server.sockets)).getsockname()[1]
             if ready is not None:
                 ready(self)
@@ -277,7 +279,8 @@ class LabServer:
                         lambda: (score_motion(hand_motion, hand_config, kd, model),
                                  score_motion(result["best_motion"], hand_config, kd, model)))
                     done.update(hand=hand, evolved=evolved,
-                                evolution_score=result["best_score"])
+                                evolution_score=result["best_score"],
+                                better=evolved["fitness"] < hand["fitness"])
                     if self.evolution is evolution and self.evolved is not None:
                         self.evolved_motion = result["best_motion"]
                         self.evolved.set_motion(result["best_motion"])
