@@ -13,13 +13,13 @@ from muybridge.lab.live import LabError, LivePhysics
 from muybridge.motion.gaitfile import GaitFileError, gait_blocks_from_json, gait_to_json, parse_gait
 from muybridge.sim.control import GaitPlan, control_arrays
 
-
 TROT = Path(__file__).parents[2] / "data/optimised/trot-fr075.gait"
 
 
 @pytest.fixture(scope="module")
 def lab() -> LivePhysics:
-    """The evolved Fr 0.75 trot, which stays up (the seed trot falls: test_frames_say_when_the_run_turned_invalid)."""
+    """The evolved Fr 0.75 trot, which stays up (the seed trot falls:
+    test_frames_say_when_the_run_turned_invalid)."""
     return LivePhysics(TROT, froude=0.75)
 
 
