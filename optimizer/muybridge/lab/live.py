@@ -112,7 +112,7 @@ class LivePhysics:
         self.gait_file = Path(gait_file) if gait_file else _seed_gait()
         motion = load_gait(self.gait_file)
         self.symmetry = motion.symmetry
-        self.curves = _sample_motion(motion, self.points)
+        self.curves = sample_motion(motion, self.points)
         self.exact: GaitMotion | None = None  # a motion driven as it is (set_motion)
         self.settings = LabSettings(gait=gait, froude=froude, offsets=gait_offsets(gait),
                                     profile=profile)
@@ -228,7 +228,7 @@ class LivePhysics:
         starts from those points."""
         if motion.symmetry != self.symmetry:
             raise LabError(f"a {motion.symmetry} motion for a {self.symmetry} Lab")
-        self.curves = _sample_motion(motion, self.points)
+        self.curves = sample_motion(motion, self.points)
         self.exact = motion
         self._rebuild_table()
 
@@ -472,7 +472,7 @@ def _seed_gait() -> Path:
     return DATA_DIR / "seed" / "trot.gait"
 
 
-def _sample_motion(motion: GaitMotion, points: int) -> dict[str, np.ndarray]:
+def sample_motion(motion: GaitMotion, points: int) -> dict[str, np.ndarray]:
     """The N data points of every curve: a DISC curve's own (resampled when N differs), any
     other curve sampled at phases i/N."""
     if motion.kind == "ADJUSTER":

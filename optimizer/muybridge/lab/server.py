@@ -31,7 +31,7 @@ from ..sim.kd import KdFileError, format_kd, load_kd
 from . import protocol
 from .cma import CmaMode
 from .evolve import Evolution
-from .live import FRAME_RATE, LabError, LabSettings, LivePhysics, _sample_motion
+from .live import FRAME_RATE, LabError, LabSettings, LivePhysics, sample_motion
 from .protocol import ProtocolError, reply
 
 HOST = "127.0.0.1"  # never beyond the machine: the token guards against other local users
@@ -53,9 +53,9 @@ class LabServer:
         self.errors_sent = 0
         self._stop: asyncio.Event | None = None
         self._scoring: set[asyncio.Future] = set()
+        self.cma: CmaMode | None = None  # CMA mode while it is on
         # evolve from here: the run (one at a time) and the horse that shows its best
-        self.cma: Any = None  # CMA mode (lab.cma.CmaMode) while it is on
-        self.evolution: Any = None
+        self.evolution: Evolution | None = None
         self.evolved: LivePhysics | None = None
         self.evolved_motion: Any = None
 
@@ -382,7 +382,7 @@ class LabServer:
         lab.set_physics(timestep=settings.timestep, friction=settings.friction)
         for dof, (k, b) in kd.items():
             lab.set_kd(dof, k, b)
-        for curve, values in _sample_motion(motion, lab.points).items():
+        for curve, values in sample_motion(motion, lab.points).items():
             lab.set_curve(curve, values)
         lab.reset()
 
