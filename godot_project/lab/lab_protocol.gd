@@ -2,7 +2,7 @@
 ## the messages a client sends, and a small hand-written validator of both directions. It
 ## mirrors optimizer/muybridge/lab/schema/lab-message.schema.json: client messages strictly
 ## (an unknown field is a mistake, as the server sees it), server messages by type and required
-## fields only (a newer server may add fields). tests/vectors/lab-messages.json is checked
+## fields only (a newer server may add fields). tests/lab/lab-messages.json is checked
 ## against it in tests/test_lab.gd.
 ## JSON numbers reach GDScript as floats: an "integer" is a float with no fraction.
 extends RefCounted

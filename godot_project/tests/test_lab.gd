@@ -16,7 +16,7 @@ const LabService := preload("res://lab/lab_service.gd")
 const BSpline := preload("res://lab/bspline.gd")
 const Piecewise := preload("res://lab/piecewise.gd")
 const LAB := "res://scenes/lab.tscn"
-const VECTORS := "tests/vectors/lab-messages.json"  # in the repository, next to godot_project
+const VECTORS := "tests/lab/lab-messages.json"  # in the repository, next to godot_project
 const START_TIMEOUT_MS := 12000
 const TEST_TIMEOUT_MS := 60000  ## the runner's limit per test here (tests/run.gd; default 20 s)
 ## the motion the tests run: the evolved Fr 0.75 trot, which stays up (the server's default,

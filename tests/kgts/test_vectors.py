@@ -17,9 +17,7 @@ from muybridge.kgts.runtime import Event, Kgts
 from muybridge.model import DEFAULT_MODEL, load_skeleton
 from tests_helpers_json import assert_json_close
 
-#: written by hand, not by tools/write_vectors.py (each has its own test)
-HAND_WRITTEN = {"lab-messages.json"}  # tests/lab/test_lab_server.py, godot tests/test_lab.gd
-FILES = sorted(p.name for p in VECTORS_DIR.glob("*.json") if p.name not in HAND_WRITTEN)
+FILES = sorted(p.name for p in VECTORS_DIR.glob("*.json"))
 
 
 @pytest.fixture(scope="module")

@@ -27,7 +27,7 @@ from muybridge.lab import protocol
 from muybridge.lab.live import LivePhysics
 from muybridge.lab.server import LabServer
 
-VECTORS = Path(__file__).parents[1] / "vectors" / "lab-messages.json"
+VECTORS = Path(__file__).with_name("lab-messages.json")
 # the physics-optimised trot at Fr 0.75: a score with components to compare, where the seed
 # trot falls (the worst score, nothing to compare)
 TROT = Path(__file__).parents[2] / "data/optimised/trot-fr075.gait"

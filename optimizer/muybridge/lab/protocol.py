@@ -1,6 +1,6 @@
 """Messages of the Motion Lab protocol, version 1 (docs/lab-protocol.md), checked against
 `schema/lab-message.schema.json`: the one definition the server, the tests and the Godot
-client's vectors (tests/vectors/lab-messages.json) share."""
+client's vectors (tests/lab/lab-messages.json) share."""
 
 from __future__ import annotations
 
