@@ -146,6 +146,11 @@ def test_bad_edits_name_the_problem_and_change_nothing(lab: LivePhysics) -> None
                            .replace(")", r"\)").replace(".", r"\.")):
             call()
     assert json.dumps(lab.state(), sort_keys=True) == state
+    lab.set_balance("off")
+    with pytest.raises(LabError, match="set balance to torques"):
+        lab.turn(30)
+    lab.set_balance("torques")
+    assert json.dumps(lab.state(), sort_keys=True) == state
 
 
 def test_locks_hold_the_stance(lab: LivePhysics) -> None:

@@ -299,6 +299,9 @@ class LivePhysics:
             raise LabError("turn by -180..180 degrees")
         if "root_yaw" not in self._balance:
             raise LabError("this model's balance system does not hold a heading")
+        if self.settings.balance != "torques":
+            raise LabError("turning moves the balance system's heading: set balance to "
+                           "torques first")
         self.clock.heading_target += math.radians(d)
 
     def reset(self) -> None:
