@@ -54,6 +54,14 @@ class Running:
         self.loop.call_soon_threadsafe(self.server.stop)
         self.thread.join(10)
 
+    def call(self, fn):  # type: ignore[no-untyped-def]
+        """fn() on the server's loop thread, between two physics steps (MuJoCo's model and
+        data must not change under a running mj_step: calling in from the test thread
+        crashed it)."""
+        async def run():  # type: ignore[no-untyped-def]
+            return fn()
+        return asyncio.run_coroutine_threadsafe(run(), self.loop).result(30)
+
 
 @pytest.fixture(scope="module")
 def running(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Running]:
@@ -295,8 +303,8 @@ def test_saved_motion_scores_the_same_in_simulate(running: Running,
     text = Path(saved["gait_file"]).read_text()
     assert "\nDISC\n" in text
     # and the Lab reads its own save back
-    lab.set_froude(1.0)
-    running.server.load("edited")
+    running.call(lambda: lab.set_froude(1.0))
+    running.call(lambda: running.server.load("edited"))
     assert lab.settings.froude == 0.8
 
 
@@ -323,7 +331,7 @@ def test_evolve_from_here_then_adopt(running: Running) -> None:
         state = receive(ws, "state")
         assert state["exact"] and not state["evolved"]
     assert lab.exact is not None
-    lab.set_point("humerus", 0, lab.curves["humerus"][0])  # back to points
+    running.call(lambda: lab.set_point("humerus", 0, lab.curves["humerus"][0]))  # points again
     assert lab.exact is None
 
 
