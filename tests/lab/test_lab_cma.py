@@ -5,11 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from muybridge.lab.cma import CmaMode, _quats
+from muybridge.lab.cma import CmaMode
 from muybridge.lab.live import LabError, LivePhysics
 from muybridge.model.kinematics import Kinematics
 from muybridge.motion.gaitfile import load_gait
 from muybridge.motion.piecewise import PiecewiseCurve, piecewise_features
+from muybridge.sim.record import matrix_to_quaternion
 
 
 def test_piecewise_features_follow_the_seed_trot() -> None:
@@ -43,7 +44,7 @@ def test_rest_pose_is_the_physics_horse(lab: LivePhysics) -> None:
     """The kinematic frames use the physics frames' bone transforms (same skeleton frames)."""
     lab.reset()
     m = Kinematics(lab.skeleton).forward().matrices()
-    bones = np.concatenate([m[..., :3, 3], _quats(m[..., :3, :3])], axis=-1)
+    bones = np.concatenate([m[..., :3, 3], matrix_to_quaternion(m[..., :3, :3])], axis=-1)
     assert np.abs(bones - np.array(lab.frame()["bones"])).max() < 1e-6
 
 

@@ -21,6 +21,7 @@ from ..model.skeleton import LIMBS, Box
 from ..motion.gaitfile import GaitMotion
 from ..motion.piecewise import PiecewiseCurve, PiecewiseError, piecewise_features
 from ..sim.control import motion_curves
+from ..sim.record import matrix_to_quaternion
 from .live import LabError, LivePhysics
 
 FEATURE_SAMPLES = 100  # the CMA's 100 values per cycle (§7.1.2)
@@ -112,7 +113,8 @@ class CmaMode:
         limb_phase = np.mod(phase[:, None] - offsets[None, :], 1.0)
         q = joint_offsets(sk, self._drive, limb_phase, phase)
         m = self.kin.forward(q).matrices()  # (S, n_bones, 4, 4)
-        bones = np.concatenate([m[..., :3, 3], _quats(m[..., :3, :3])], axis=-1).tolist()
+        quats = matrix_to_quaternion(m[..., :3, :3])
+        bones = np.concatenate([m[..., :3, 3], quats], axis=-1).tolist()
         hoof = m[:, self._hoof_index]  # (S, 4, 4, 4)
         soles = np.einsum("skij,kj->ski", hoof[..., :3, :3], np.asarray(self._sole)) \
             + hoof[..., :3, 3]
@@ -130,15 +132,3 @@ def _limb(limb: str) -> str:
     if limb not in LIMBS:
         raise LabError(f"unknown limb {limb!r}", hint="FL, FR, HL or HR")
     return limb
-
-
-def _quats(r: np.ndarray) -> np.ndarray:
-    """Rotation matrices (..., 3, 3) -> quaternions (..., 4), w first."""
-    w = np.sqrt(np.maximum(0.0, 1 + r[..., 0, 0] + r[..., 1, 1] + r[..., 2, 2])) / 2
-    x = np.copysign(np.sqrt(np.maximum(0.0, 1 + r[..., 0, 0] - r[..., 1, 1] - r[..., 2, 2]))
-                    / 2, r[..., 2, 1] - r[..., 1, 2])
-    y = np.copysign(np.sqrt(np.maximum(0.0, 1 - r[..., 0, 0] + r[..., 1, 1] - r[..., 2, 2]))
-                    / 2, r[..., 0, 2] - r[..., 2, 0])
-    z = np.copysign(np.sqrt(np.maximum(0.0, 1 - r[..., 0, 0] - r[..., 1, 1] + r[..., 2, 2]))
-                    / 2, r[..., 1, 0] - r[..., 0, 1])
-    return np.stack([w, x, y, z], axis=-1)

@@ -20,20 +20,16 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from ..experiments.config import load_config
 from ..experiments.runner import motion_of, optimise
-from ..motion.fourier import fourier_fit
+from ..morph.study import fit_sinusoids
 from ..motion.gaitfile import ExprCurve, GaitMotion, write_gait
-from ..motion.sinusoids import Sinusoid, SumOfSinusoids
 from ..sim.kd import format_kd
 from .live import LabError, LivePhysics
 
 BASE_CONFIG = "trot-concatenating"
 POPULATION = 20
 GENERATIONS = 10
-FIT_SAMPLES = 256
 FIT_HARMONICS = (1, 20)
 FIT_THRESHOLD = 0.01  # degrees
 
@@ -63,7 +59,8 @@ class Evolution:
         seed_file = self.workdir / "hand.gait"
         kd_file = self.workdir / "hand.kd"
         motion = lab.gait_motion()
-        fitted = {name: ExprCurve.from_sinusoids(fit(curve))
+        fitted = {name: ExprCurve.from_sinusoids(
+            fit_sinusoids(curve, harmonics=FIT_HARMONICS, threshold=FIT_THRESHOLD))
                   for name, curve in motion.curves.items()}
         write_gait(seed_file, GaitMotion("GAIT", "SIN", "SYM", fitted), comments=[
             "The Motion Lab's hand-made motion as sums of sinusoids (the seed of an "
@@ -113,15 +110,6 @@ class Evolution:
         motion = _single(motion_of(phenotype, self.config)) if phenotype else None
         return {"stopped": False, "best_motion": motion, "best_score": summary["best"]["score"],
                 "summary": summary}
-
-
-def fit(curve: object) -> SumOfSinusoids:
-    """The sum of sinusoids of a periodic curve (module doc), numbers to 4 decimals."""
-    t = np.arange(FIT_SAMPLES) / FIT_SAMPLES
-    f = fourier_fit(curve.evaluate(t), threshold=FIT_THRESHOLD,  # type: ignore[attr-defined]
-                    harmonics=FIT_HARMONICS)
-    return SumOfSinusoids(round(f.offset, 4), tuple(
-        Sinusoid(round(x.amplitude, 4), x.harmonic, round(x.phase, 4)) for x in f.terms))
 
 
 def _single(motion: object) -> GaitMotion | None:

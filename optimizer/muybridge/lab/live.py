@@ -176,7 +176,7 @@ class LivePhysics:
         dof_names = sk.dof_names()
         free_index = {int(d): i for i, d in enumerate(h.dof_index)}
         curves: dict[str, list[dict]] = {name: [] for name in self.curves}
-        for limb, role, dof, sign in _slots(h):
+        for limb, role, dof, sign in driven_slots(sk):
             for name in _curves_of(self.symmetry, limb, role):
                 curves[name].append({"dof": dof_names[dof], "index": free_index[dof],
                                      "limb": limb, "sign": sign})
@@ -488,10 +488,6 @@ def sample_motion(motion: GaitMotion, points: int) -> dict[str, np.ndarray]:
         else:
             out[name] = np.asarray(curve.evaluate(grid), dtype=float)
     return out
-
-
-def _slots(horse) -> list[tuple[str, str, int, float]]:  # type: ignore[no-untyped-def]
-    return driven_slots(horse.skeleton)
 
 
 def _curves_of(symmetry: str, limb: str, role: str) -> list[str]:

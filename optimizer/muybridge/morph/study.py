@@ -120,12 +120,14 @@ FIT_HARMONICS = (1, 12)
 FIT_THRESHOLD = 0.25  # degrees, the project's seed setting (data/seed/trot.toml)
 
 
-def fit_sinusoids(curve: ExprCurve):
-    """The sum of sinusoids nearest a periodic curve (module doc of `seed_curves`), with the
-    amplitudes and phases rounded to 4 decimals (what a grammar alternative carries)."""
+def fit_sinusoids(curve: ExprCurve, *, harmonics: tuple[int, int] = FIT_HARMONICS,
+                  threshold: float = FIT_THRESHOLD):
+    """The sum of sinusoids nearest a periodic curve (module doc of `seed_curves`; any object
+    with `evaluate(phase)`), with the amplitudes and phases rounded to 4 decimals (what a
+    grammar alternative carries)."""
 
     t = np.arange(FIT_SAMPLES) / FIT_SAMPLES
-    fit = fourier_fit(curve.evaluate(t), threshold=FIT_THRESHOLD, harmonics=FIT_HARMONICS)
+    fit = fourier_fit(curve.evaluate(t), threshold=threshold, harmonics=harmonics)
     return SumOfSinusoids(round(fit.offset, 4), tuple(
         Sinusoid(round(x.amplitude, 4), x.harmonic, round(x.phase, 4)) for x in fit.terms))
 
