@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 
 import numpy as np
 import pytest
@@ -19,6 +20,7 @@ from muybridge.motion.gaitdata import (
     load_gait_motion,
 )
 from muybridge.motion.gaitfile import GaitFileError, GaitMotion, load_gait, read_gait, write_gait
+from muybridge.motion.sinusoids import SumOfSinusoids
 from muybridge.seed.per_gait import load_sources, write_motion_data
 
 PHASES = np.linspace(0, 1, 200, endpoint=False)
@@ -91,6 +93,49 @@ def test_file_source_copies_a_physics_result(tmp_path, seed):
     assert "copied from" in gallop_file and "test run" in gallop_file
     assert load_gait_motion("gallop", out).curves["head"].to_text() == \
         seed.curves["head"].to_text()  # the copy keeps the trot neck (no A.5 substitution)
+
+
+def test_file_source_refits_a_chapter8_gait_to_sinusoids(tmp_path):
+    # chapter 8's concatenating grammar nests the stance warp in every term; `harmonics = N`
+    # turns each curve into a plain sum of sinusoids of harmonics 1..N, close to the original
+    evolved = DATA_DIR / "optimised" / "trot-3ms.gait"
+    toml = tmp_path / "sources.toml"
+    toml.write_text("\n".join(
+        f'[{g}]\nsource = "derived"\nfrom = "data/seed/trot.gait"' for g in NATURAL_GAITS[1:])
+        + f'\n[walk]\nsource = "file"\nfile = "{evolved}"\nharmonics = 12\n')
+    out = tmp_path / "motion"
+    assert main(["adjusters", "motion", "--sources", str(toml), "--out", str(out)]) == 0
+    text = (out / "walk.gait").read_text()
+    stated = float(re.search(r"largest deviation ([0-9.]+) degrees", text).group(1))
+    fitted, original = load_gait_motion("walk", out), load_gait(evolved)
+    phases = np.linspace(0, 1, 1000, endpoint=False)
+    worst = 0.0
+    for name, curve in fitted.curves.items():
+        s = SumOfSinusoids.parse(curve.to_text())  # a sum of sinusoids, nothing else
+        assert s.terms and max(x.harmonic for x in s.terms) <= 12
+        assert "(t+" not in curve.to_text()  # no warp left
+        worst = max(worst, float(np.max(np.abs(curve.evaluate(phases)
+                                               - original.curves[name].evaluate(phases)))))
+    assert worst == pytest.approx(stated, abs=0.01) and 0.1 < worst < 2.0
+    # the refit changes the motion by at most that: far less than the evolved curves' range
+    assert np.ptp(original.curves["humerus"].evaluate(phases)) > 10 * worst
+
+
+@pytest.mark.parametrize("extra,message", [
+    ("harmonics = 0", "harmonics must be a whole number"),
+    ("harmonics = 2.5", "harmonics must be a whole number"),
+    ("harmonics = true", "harmonics must be a whole number"),
+    ("harmonics = 8\nthreshold = -1", "threshold must be a number >= 0"),
+    ("harmonic = 8", "unknown keys"),
+])
+def test_bad_refit_settings_name_the_file(tmp_path, extra, message):
+    toml = tmp_path / "sources.toml"
+    toml.write_text("\n".join(f'[{g}]\nsource = "derived"\nfrom = "x.gait"'
+                              for g in NATURAL_GAITS[1:])
+                    + f'\n[walk]\nsource = "file"\nfile = "x.gait"\n{extra}\n')
+    with pytest.raises(GaitFileError, match=message) as err:
+        load_sources(toml)
+    assert "sources.toml" in str(err.value)
 
 
 def test_bad_sources_name_the_file(tmp_path):

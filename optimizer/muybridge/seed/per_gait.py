@@ -15,9 +15,17 @@ data/gaits/neck_motion.toml) and, at run time, the gait's Table B.3 limb phases.
 
     [gallop]
     source = "file"                 # e.g. the best gait of a physics optimisation
-    file = "runs/gallop/best.gait"  # copied as it is (a GAIT block)
+    file = "runs/gallop/best.gait"  # a GAIT block, copied as it is ...
+    harmonics = 12                  # ... or, given this, refitted to sums of sinusoids
 
 Paths are relative to the repository root. `muybridge adjusters motion` writes the files.
+
+Why the refit: a physics-evolved gait (chapter 8's concatenating grammar) is any expression of
+t, e.g. with the stance warp t -> t + a(1 - cos 2 pi t)/2 nested in every term. The KGTS is
+defined on sums of sinusoids (§10.2), the runtime evaluates those fastest, and the CMA's
+smoothness bound measures harmonics; so each curve is sampled (`FIT_SAMPLES` phases) and
+Fourier-fitted with harmonics 1..`harmonics`, terms of at least `threshold` degrees (default
+`FIT_THRESHOLD`), and the largest deviation is written into the file's comments.
 """
 
 from __future__ import annotations
@@ -28,9 +36,12 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from .. import REPO_ROOT
 from ..biomech.tables import neck_motion, read_toml
 from ..motion.bones import NECK_CURVES
+from ..motion.fourier import fourier_fit
 from ..motion.gaitdata import MOTION_DIR, NATURAL_GAITS
 from ..motion.gaitfile import (
     ExprCurve,
@@ -44,6 +55,9 @@ from ..motion.sinusoids import Sinusoid, SumOfSinusoids
 
 SOURCES_FILE = MOTION_DIR / "sources.toml"
 NECK_DECIMALS = 3
+FIT_SAMPLES = 512
+FIT_THRESHOLD = 0.1  # degrees
+FIT_DECIMALS = 4
 
 
 @dataclass(frozen=True)
@@ -52,6 +66,8 @@ class GaitSource:
     source: str  # "derived" | "file"
     path: Path  # the trot seed (derived) or the gait file (file)
     note: str
+    harmonics: int | None = None  # file: refit to harmonics 1..N (None: copy as it is)
+    threshold: float = FIT_THRESHOLD
 
 
 def load_sources(path: str | Path = SOURCES_FILE) -> dict[str, GaitSource]:
@@ -71,7 +87,24 @@ def load_sources(path: str | Path = SOURCES_FILE) -> dict[str, GaitSource]:
         where = table.get(key)
         if not isinstance(where, str):
             raise GaitFileError(f"[{gait}] needs {key} = \"PATH\"", file=path)
-        out[gait] = GaitSource(gait, kind, REPO_ROOT / where, str(table.get("note", "")))
+        allowed = {"source", key, "note"} | ({"harmonics", "threshold"} if kind == "file"
+                                             else set())
+        extra = sorted(set(table) - allowed)
+        if extra:
+            raise GaitFileError(f"[{gait}] unknown keys {extra}", file=path,
+                                hint=f"a {kind} source takes {', '.join(sorted(allowed))}")
+        harmonics = table.get("harmonics")
+        if harmonics is not None and (isinstance(harmonics, bool)
+                                      or not isinstance(harmonics, int) or harmonics < 1):
+            raise GaitFileError(f"[{gait}] harmonics must be a whole number >= 1, got "
+                                f"{harmonics!r}", file=path)
+        threshold = table.get("threshold", FIT_THRESHOLD)
+        if isinstance(threshold, bool) or not isinstance(threshold, int | float) \
+                or not threshold >= 0:
+            raise GaitFileError(f"[{gait}] threshold must be a number >= 0 (degrees), got "
+                                f"{threshold!r}", file=path)
+        out[gait] = GaitSource(gait, kind, REPO_ROOT / where, str(table.get("note", "")),
+                               harmonics, float(threshold))
     unknown = sorted(set(doc) - set(NATURAL_GAITS))
     if unknown:
         raise GaitFileError(f"unknown gaits {unknown}", file=path,
@@ -103,8 +136,17 @@ def build_motion(source: GaitSource) -> tuple[GaitMotion, list[str]]:
         raise GaitFileError(f"expected a GAIT block, found {block.kind}", file=source.path,
                             line=1)
     if source.source == "file":
-        comments = [f"{source.gait} motion data: copied from {rel} ({source.note or 'no note'})."]
-        return block, comments
+        if source.harmonics is None:
+            comments = [f"{source.gait} motion data: copied from {rel} "
+                        f"({source.note or 'no note'})."]
+            return block, comments
+        fitted, worst = refit_sinusoids(block, source.harmonics, source.threshold)
+        comments = [f"{source.gait} motion data: {rel} ({source.note or 'no note'}), each curve "
+                    f"refitted to a sum of sinusoids (harmonics 1-{source.harmonics}, terms >= "
+                    f"{source.threshold:g} degrees; largest deviation {worst:.2f} degrees). "
+                    "Written by `muybridge adjusters motion` from "
+                    "data/gaits/motion/sources.toml."]
+        return fitted, comments
     m = neck_motion()[source.gait]
     comments = [
         f"{source.gait} motion data (thesis §10.3, §10.4.2): the limb curves of {rel} (no "
@@ -118,6 +160,22 @@ def build_motion(source: GaitSource) -> tuple[GaitMotion, list[str]]:
     if source.note:
         comments.append(source.note)
     return derive_motion(source.gait, block), comments
+
+
+def refit_sinusoids(block: GaitMotion, harmonics: int, threshold: float = FIT_THRESHOLD
+                    ) -> tuple[GaitMotion, float]:
+    """`block` with every curve replaced by its Fourier fit (module doc), and the largest
+    deviation from the original over a cycle (degrees, 1000 phases)."""
+    t = np.arange(FIT_SAMPLES) / FIT_SAMPLES
+    check = np.arange(1000) / 1000
+    curves, worst = {}, 0.0
+    for name, curve in block.curves.items():
+        fit = fourier_fit(curve.evaluate(t), threshold=threshold, harmonics=(1, harmonics))
+        fitted = ExprCurve.from_sinusoids(fit.rounded(FIT_DECIMALS))
+        worst = max(worst, float(np.max(np.abs(fitted.evaluate(check)
+                                                - curve.evaluate(check)))))
+        curves[name] = fitted
+    return GaitMotion(block.kind, "SIN", block.symmetry, curves), worst
 
 
 def _rel(path: Path) -> str:
