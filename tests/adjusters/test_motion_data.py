@@ -1,5 +1,6 @@
 """Per-gait motion data (data/gaits/motion/): derived from the trot seed with each gait's App.
-A.5 neck motion; the committed files are what the sources build; the physics-data hook."""
+A.5 neck motion; the committed files are what the sources build; the physics-data hook and
+its refit to sums of sinusoids."""
 
 from __future__ import annotations
 
@@ -31,8 +32,12 @@ def seed():
     return read_gait(DATA_DIR / "seed" / "trot.gait")
 
 
-@pytest.mark.parametrize("gait", NATURAL_GAITS)
-def test_limb_curves_are_the_trot_seeds(gait, seed):
+SOURCES = load_sources()
+DERIVED = [g for g in NATURAL_GAITS if SOURCES[g].source == "derived"]
+
+
+@pytest.mark.parametrize("gait", DERIVED)
+def test_derived_limb_curves_are_the_trot_seeds(gait, seed):
     motion = load_gait_motion(gait)
     assert motion.kind == "GAIT" and motion.symmetry == "SYM"
     for name in ("scapula", "radius", "fore_pastern", "femur", "hind_pastern"):
@@ -46,8 +51,8 @@ def _oscillations(values):
     return int(np.sum((v > np.roll(v, 1)) & (v >= np.roll(v, -1))))
 
 
-@pytest.mark.parametrize("gait,per_stride", [("walk", 2), ("trot", 2), ("canter", 1),
-                                             ("gallop", 1)])
+@pytest.mark.parametrize("gait,per_stride", [(g, n) for g, n in (
+    ("walk", 2), ("trot", 2), ("canter", 1), ("gallop", 1)) if g in DERIVED])
 def test_neck_nods_as_appendix_a5_says(gait, per_stride):
     # A.5: two similar oscillations per stride at walk and trot, one at canter and gallop
     motion = load_gait_motion(gait)
@@ -61,12 +66,6 @@ def test_gallop_gestures_are_larger_than_the_canters():
     for name in ("proximal_neck", "distal_neck"):
         assert np.ptp(gallop.curves[name].evaluate(PHASES)) > \
             np.ptp(canter.curves[name].evaluate(PHASES))
-
-
-def test_trot_is_the_seed_itself(seed):
-    trot = load_gait_motion("trot")
-    for name, curve in seed.curves.items():
-        assert trot.curves[name].to_text() == curve.to_text()
 
 
 def test_committed_files_are_what_the_sources_build(tmp_path):
@@ -127,6 +126,7 @@ def test_file_source_refits_a_chapter8_gait_to_sinusoids(tmp_path):
     ("harmonics = true", "harmonics must be a whole number"),
     ("harmonics = 8\nthreshold = -1", "threshold must be a number >= 0"),
     ("harmonic = 8", "unknown keys"),
+    ('ground = "treadmill"', "ground must be one of standing, lowest_sole"),
 ])
 def test_bad_refit_settings_name_the_file(tmp_path, extra, message):
     toml = tmp_path / "sources.toml"
@@ -136,6 +136,14 @@ def test_bad_refit_settings_name_the_file(tmp_path, extra, message):
     with pytest.raises(GaitFileError, match=message) as err:
         load_sources(toml)
     assert "sources.toml" in str(err.value)
+
+
+def test_ground_belongs_to_file_sources(tmp_path):
+    toml = tmp_path / "sources.toml"
+    toml.write_text("\n".join(f'[{g}]\nsource = "derived"\nfrom = "x.gait"'
+                              for g in NATURAL_GAITS) + '\nground = "lowest_sole"\n')
+    with pytest.raises(GaitFileError, match=r"\[gallop\] unknown keys \['ground'\]"):
+        load_sources(toml)
 
 
 def test_bad_sources_name_the_file(tmp_path):

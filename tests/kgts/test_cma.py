@@ -104,6 +104,34 @@ def test_rigid_scapula_swing_matches_hand_geometry(skeleton):
     assert np.all(kin.duty[0, 0, 2:] == 1.0)
 
 
+def test_lowest_sole_ground_puts_each_girdles_lowest_hoof_on_the_ground(skeleton):
+    # a crouched motion (every hoof held 3-8 cm up with the trunk standing, as a
+    # physics-evolved gait is): no contact on the standing plane; measured against the lowest
+    # its hooves reach, each girdle's lowest point is exactly the ground, for every adjuster
+    crouch = sym_gait(humerus="-14+6*sin(1*2*PI*t)", radius="8", femur="10+8*sin(1*2*PI*t+1)",
+                      tibia="12")
+    adjuster = adjuster_from_phenotype("\n".join(
+        ["0", "3*Fr*sin(1*2*PI*t)"] + ["0"] * 10))
+    motion = AdjustedMotion(crouch, adjuster)
+    standing = measure(motion, [1.0, 2.0], skeleton=skeleton)
+    low = standing.hoof_height[0].min(axis=-1)  # (F, 4)
+    unadjusted = measure(AdjustedMotion(crouch), [1.0], skeleton=skeleton)
+    lowest = unadjusted.hoof_height[0, 0].min(axis=-1)
+    assert np.all(lowest > 0.03) and np.all(unadjusted.duty == 0.0)
+    grounded = measure(motion, [1.0, 2.0], skeleton=skeleton,
+                       settings=CmaSettings(ground="lowest_sole"))
+    fore, hind = lowest[:2].mean(), lowest[2:].mean()
+    shift = np.array([fore, fore, hind, hind])
+    np.testing.assert_allclose(grounded.hoof_height[0], standing.hoof_height[0]
+                               - shift[None, :, None], atol=1e-12)
+    np.testing.assert_allclose(measure(AdjustedMotion(crouch), [1.0], skeleton=skeleton,
+                                       settings=CmaSettings(ground="lowest_sole"))
+                               .hoof_height[0, 0].min(axis=-1), 0.0, atol=1e-12)
+    assert np.all(grounded.duty > 0.05) and not np.allclose(low[0], low[1])
+    with pytest.raises(Exception, match="ground must be one of standing, lowest_sole"):
+        CmaSettings(ground="treadmill")
+
+
 def test_normalised_error_is_eq_8_2_capped_at_double():
     assert normalised_error(0.6, 0.5) == pytest.approx(2.0)
     assert normalised_error(0.25, 0.5) == pytest.approx(-5.0)

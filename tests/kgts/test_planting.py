@@ -125,6 +125,38 @@ def test_the_limb_solver_reaches_a_reachable_target(skeleton):
         assert (q[0, locked] == 0).all()
 
 
+def test_the_limb_solver_never_moves_a_hoof_away_from_its_target(skeleton):
+    # targets beyond the limb's reach, from a flexed swing pose (what a crouched, high-stepping
+    # trot asks in its last descent stages): every step lowers the residual, so the hoof ends
+    # nearer the target than it started (before the step halving, full steps near the straight
+    # limb's singularity sent joints round and one hind hoof 1.5 m up for a frame)
+    from muybridge.kgts.planting import HALVINGS
+
+    settings = PlantSettings()
+    assert HALVINGS >= 1
+    for chain in limb_chains(skeleton):
+        n = len(chain.bones)
+        base = (np.zeros(12), np.zeros(12), np.zeros(12))
+        q0 = np.zeros((12, n))
+        for k, d in enumerate(chain.dofs):
+            if d is not None:
+                q0[:, k] = 0.6 * (-1) ** k  # a flexed swing limb
+        _, a0, (x0, z0) = chain_points(chain, base, q0)
+        length = math.hypot(float(x0[0]), float(z0[0]))
+        reach = sum(math.hypot(*a) for a in chain.anchors) + math.hypot(*chain.sole)
+        heading = np.linspace(-2.2, -0.9, 12)  # down and forward to down and back
+        tx, tz = 1.3 * reach * np.cos(heading), 1.3 * reach * np.sin(heading)
+        angle = np.zeros(12)
+        q = solve_limb(chain, base, q0, (tx, tz), angle, settings)
+        _, a, (x, z) = chain_points(chain, base, q)
+        L = settings.angle_scale
+        before = (tx - x0) ** 2 + (tz - z0) ** 2 + (L * (angle - a0)) ** 2
+        after = (tx - x) ** 2 + (tz - z) ** 2 + (L * (angle - a)) ** 2
+        assert np.all(after <= before), chain.limb
+        assert np.all(after < before - 1e-3), chain.limb  # and it does move towards it
+        assert length < reach
+
+
 def test_the_reach_guard_bounds_every_planted_limb(played, skeleton):
     from muybridge.model import Kinematics
 

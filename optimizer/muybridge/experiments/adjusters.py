@@ -69,6 +69,7 @@ from ..motion.gaitdata import ADJUSTER_DIR, NATURAL_GAITS, load_gait_motion
 from ..motion.gaitfile import GaitMotion, write_gait, write_gait_json
 from ..motion.slots import AdjustedMotion, SlotError, adjuster_from_phenotype
 from ..plots import pyplot, save_png
+from ..seed.per_gait import ground_mode
 
 GRAMMAR_TEMPLATE = GRAMMAR_DIR / "gait_adjuster.bnf"
 #: Froude numbers per gait at which extent and duty factor are plotted and growth is judged
@@ -228,7 +229,7 @@ class AdjusterFitness:
                  contact_weight: float = 0.0, smooth_weight: float = 0.0) -> None:
         k = kinematic
         self.gait, self.motion, self.growth_weight = gait, motion, float(growth_weight)
-        self.settings = cma_settings(froude_points, contact_weight, smooth_weight)
+        self.settings = cma_settings(gait, froude_points, contact_weight, smooth_weight)
         self.froude = k.froude_grid(gait, froude_points)
         self.growth_froude = k.froude_grid(gait, growth_points)
         self.extents = k.extent_ranges()
@@ -281,10 +282,13 @@ class AdjusterFitness:
         return results
 
 
-def cma_settings(froude_points: int, contact_weight: float = 0.0,
+def cma_settings(gait: str, froude_points: int, contact_weight: float = 0.0,
                  smooth_weight: float = 0.0) -> Any:
+    """The CMA settings of `gait`'s adjuster fitness (its ground: data/gaits/motion/
+    sources.toml, `seed.per_gait.ground_mode`)."""
     return replace(kinematic.DEFAULT_SETTINGS, froude_points=froude_points,
-                   contact_weight=contact_weight, smooth_weight=smooth_weight)
+                   contact_weight=contact_weight, smooth_weight=smooth_weight,
+                   ground=ground_mode(gait))
 
 
 def plot_grid(gait: str, points: int = PLOT_POINTS) -> np.ndarray:
@@ -333,7 +337,8 @@ def gait_response(gait: str, motion: GaitMotion, adjuster: GaitMotion | None,
     """Extent and duty factor as the CMA measures them, at `samples` phases per cycle."""
     k = kinematic
     kin = k.measure(AdjustedMotion(motion, adjuster), np.asarray(froude, dtype=float),
-                    settings=replace(k.DEFAULT_SETTINGS, samples=samples))
+                    settings=replace(k.DEFAULT_SETTINGS, samples=samples,
+                                     ground=ground_mode(gait)))
     ext, duty = kin.extent[0], kin.duty[0]  # (F, 4 limbs FL FR HL HR)
     return GaitResponse(
         froude=[float(x) for x in kin.froude],
@@ -348,7 +353,7 @@ def score_adjuster(gait: str, motion: GaitMotion, adjuster: GaitMotion | None,
                    smooth_weight: float = 0.0) -> dict[str, Any]:
     """The CMA score (and its parts) of `motion` with `adjuster` (None: unadjusted)."""
     s = kinematic.cma_score(gait, motion, adjuster, settings=cma_settings(
-        froude_points, contact_weight, smooth_weight))
+        gait, froude_points, contact_weight, smooth_weight))
     return s.to_dict()
 
 
@@ -388,8 +393,8 @@ def _run_one(settings: EvolveSettings, seed: int, directory: Path, motion: GaitM
         elite_size=settings.elite, max_init_depth=settings.max_init_depth,
         worst_score=worst_score(settings.froude_points, settings.growth_weight,
                                 settings.growth_points, cma_settings(
-                                    settings.froude_points, settings.contact_weight,
-                                    settings.smooth_weight)),
+                                    settings.gait, settings.froude_points,
+                                    settings.contact_weight, settings.smooth_weight)),
         seed=seed)
     identity = {k: v for k, v in settings.to_dict().items()
                 if k not in ("generations", "runs", "seed", "plot_points", "plot_samples")}

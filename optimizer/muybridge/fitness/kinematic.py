@@ -14,6 +14,12 @@ Measurement, per limb, at `samples` phases t_j = j / samples (j = 0 .. samples-1
   is the standing sole plane (z = 0; the trunk is fixed at its standing height, so this is the
   standing sole height relative to the limb's top joint). This is how we read "correcting for
   total limb rotation": the sole's contact point moves from heel to toe as the limb turns.
+  With `ground = "lowest_sole"` (a physics-evolved gait's setting, data/gaits/motion/
+  sources.toml) the ground plane of each girdle is instead the lowest its hooves reach over the
+  unadjusted motion's cycle: the trunk is carried that much lower at the shoulders and at the
+  hips, as the physics horse carries it (its limbs stay flexed under load; measured in
+  data/gaits/motion/README.md). The unadjusted motion sets it, so an adjuster is measured
+  against the same ground at every Froude number.
 - grounded: hoof height <= `contact_threshold` (below the plane counts as grounded too).
   Other readings were measured on the trot seed and rejected: a radial test (limb length from
   the top joint vs. its standing length) cannot tell stance from the late swing, where the
@@ -77,6 +83,7 @@ from ..motion.slots import (
     slot_dofs,
     slot_values_to_q,
 )
+from ..seed.per_gait import GROUNDS
 
 EXTENT_FILE = DATA_DIR / "gaits" / "limb_extent.toml"
 
@@ -105,12 +112,19 @@ class CmaSettings:
     clearance: float = 0.04  # m a swinging hoof must rise
     smooth_harmonic: int = 4  # the adjustment's content above this harmonic is bounded
     smooth_allowance: float = 1.0  # degrees RMS above it that cost nothing
+    ground: str = "standing"  # or "lowest_sole" (module doc)
+
+    def __post_init__(self) -> None:
+        if self.ground not in GROUNDS:
+            raise KinematicScoreError(f"ground must be one of {', '.join(GROUNDS)}, got "
+                                      f"{self.ground!r}")
 
     def to_dict(self) -> dict[str, Any]:
         return {k: getattr(self, k) for k in (
             "samples", "contact_threshold", "froude_points", "duty_weight", "extent_weight",
             "contact_weight", "smooth_weight", "clearance", "smooth_harmonic",
-            "smooth_allowance")}
+            "smooth_allowance", "ground")}
+
 
 
 DEFAULT_SETTINGS = CmaSettings()
@@ -247,6 +261,9 @@ def measure(
         height[a:a + step], xs[a:a + step] = chains.soles(q[a:a + step])
     xs -= chains.rest_x
     height = height.reshape(n_m, n_f, n_s, 4).transpose(0, 1, 3, 2)
+    if settings.ground == "lowest_sole":
+        for m, motion in enumerate(motions):
+            height[m] -= lowest_soles(motion.gait, chains, sk, dofs, phase)[None, :, None]
     xs = xs.reshape(n_m, n_f, n_s, 4).transpose(0, 1, 3, 2)
     grounded = height <= settings.contact_threshold
     duty = grounded.mean(axis=-1)
@@ -258,6 +275,20 @@ def measure(
     return LimbKinematics(froude=fr, phase=phase, hoof_height=height, hoof_x=xs,
                           grounded=grounded, duty=duty, extent=extent, valid=valid,
                           high_harmonics=high)
+
+
+def lowest_soles(gait: Any, chains: LimbChains, skeleton: Skeleton,
+                 dofs: list[tuple[int, float]], phase: np.ndarray) -> np.ndarray:
+    """(4,) per limb FL FR HL HR: its girdle's ground for `ground = "lowest_sole"` -- the mean
+    over the girdle's two limbs of the lowest sole height over the unadjusted cycle (m above
+    the standing sole plane)."""
+    values = AdjustedMotion(gait).evaluate(phase)
+    if not np.all(np.isfinite(values)):
+        return np.zeros(4)  # measure() already marks the motion invalid
+    low, _ = chains.soles(slot_values_to_q(values, skeleton, dofs))
+    per_limb = low.min(axis=0)
+    fore, hind = per_limb[:2].mean(), per_limb[2:].mean()
+    return np.array([fore, fore, hind, hind])
 
 
 # ---------------------------------------------------------------------------- extent ranges

@@ -43,6 +43,7 @@ from ..biomech.tables import read_toml
 from ..fitness.kinematic import DEFAULT_SETTINGS, CmaSettings, extent_ranges, measure
 from ..model import DEFAULT_MODEL, Kinematics, Skeleton, load_skeleton
 from ..motion.expr import ExpressionError, parse_expression
+from ..motion.gaitdata import MOTION_DIR
 from ..motion.gaitfile import (
     ExprCurve,
     GaitFileError,
@@ -51,6 +52,7 @@ from ..motion.gaitfile import (
     read_gait_json_blocks,
 )
 from ..motion.slots import slot_values_to_q
+from ..seed.per_gait import ground_mode
 from .data import (
     GAIT_ORDER,
     LIMBS,
@@ -230,6 +232,7 @@ def build_kgts_data(
         raise KgtsError(f"Table 4.1 must list {GAIT_ORDER}")
     sources: list[dict[str, str]] = []
     gaits: dict[str, GaitData] = {}
+    grounds: dict[str, str] = {}
     trunk_curves, trunk_sources = load_trunk(gaits_dir / TRUNK_FILE)
     if (gaits_dir / TRUNK_FILE).is_file():
         sources.append({"gait": "all", "role": "trunk", "path": _rel(gaits_dir / TRUNK_FILE),
@@ -264,9 +267,14 @@ def build_kgts_data(
             motion_source=_rel(motion_path), adjuster_source=adjuster_source,
             trunk=trunk_curves.get(name, {}), trunk_source=trunk_sources.get(name, ""),
         )
+        # the committed motion data's CMA ground (data/gaits/motion/sources.toml); any other
+        # motion file is measured as `cma` says
+        committed = motion_path.resolve() == (MOTION_DIR / f"{name}.gait").resolve()
+        gait_cma = replace(cma, ground=ground_mode(name)) if committed else cma
+        grounds[name] = gait_cma.ground
         table = kinematics_table(gait, table_froude(r.lower, r.upper, settings.froude_min,
                                                     table_points),
-                                 hip_height=hip, g=g, skeleton=sk, cma=cma)
+                                 hip_height=hip, g=g, skeleton=sk, cma=gait_cma)
         gaits[name] = replace(gait, kinematics=table)
     model_file = Path(model_path if skeleton is None else (sk.source or model_path))
     provenance = {
@@ -282,7 +290,7 @@ def build_kgts_data(
             "limb_extent": "§10.2.1 (data/gaits/limb_extent.toml)",
         },
         "sources": sources,
-        "kinematics": {"cma": cma.to_dict(), "min_duty": MIN_DUTY,
+        "kinematics": {"cma": cma.to_dict(), "ground": grounds, "min_duty": MIN_DUTY,
                        "stride_bounds_eq_4_3": list(STRIDE_BOUNDS),
                        "table_points": table_points,
                        "extent_ranges": extent_ranges(sk).to_dict()},

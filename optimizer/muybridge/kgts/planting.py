@@ -48,9 +48,15 @@ plane (thoracic for the fore limbs, sacral for the hind, whose frame turns with 
 lumbosacral flexion); its free flexion DOFs (Table 5.1; locked ones stay put) start at the
 kinematic angles and take `iterations` damped least-squares steps to the target sole centre
 and sole angle (the angle error counted as `angle_scale` metres per radian), each DOF's
-change weighted by its role (`ROLE_COST`: the fetlock gives most, the carpus least). A frame
-stops stepping once its residual is within `SOLVED` (a swinging hoof on its kinematic path is
-solved before the first step): Python and Rust take the same steps, so the same arithmetic.
+change weighted by its role (`ROLE_COST`: the fetlock gives most, the carpus least). A step
+is taken only where it lowers the squared residual, else halved, up to `HALVINGS` times; a
+frame that no step improves stops there, as does one whose residual is within `SOLVED` (a
+swinging hoof on its kinematic path is solved before the first step). Why the halving: a
+swing target beyond the limb's reach (a crouched physics-evolved trot's high hind swing coming
+down in the last `descent` stages) puts the limb near its straight singularity, where a full
+step of the lightly damped solve sent the joints round by 200 degrees and the hoof 1.5 m up
+for a frame (data/gaits/motion/README.md). Python and Rust take the same steps, so the same
+arithmetic.
 """
 
 from __future__ import annotations
@@ -206,6 +212,8 @@ def chain_points(chain: LimbChain, base: tuple[np.ndarray, np.ndarray, np.ndarra
 # residual (m; the sole angle's counted in angle_scale metres per radian) at which a limb
 # counts as solved: a further step would move the sole by a picometre and a joint by ~1e-11 rad
 SOLVED = 1e-12
+#: times a step that does not lower the residual is halved before the frame stops (module doc)
+HALVINGS = 5
 
 
 def solve_limb(chain: LimbChain, base: tuple[np.ndarray, np.ndarray, np.ndarray],
@@ -226,6 +234,7 @@ def solve_limb(chain: LimbChain, base: tuple[np.ndarray, np.ndarray, np.ndarray]
         solved |= np.maximum(np.abs(rx), np.maximum(np.abs(rz), np.abs(ra))) <= SOLVED
         if solved.all():
             break
+        err = rx * rx + rz * rz + ra * ra
         # J: per free DOF, d(sole x, z)/dq = (-(ez - jz), ex - jx), d(L angle)/dq = L
         jx = [-(ez - joints[k][1]) for k in free]
         jz = [ex - joints[k][0] for k in free]
@@ -247,8 +256,23 @@ def solve_limb(chain: LimbChain, base: tuple[np.ndarray, np.ndarray, np.ndarray]
         y0 = (c00 * rx + c01 * rz + c02 * ra) / det
         y1 = (c01 * rx + c11 * rz + c12 * ra) / det
         y2 = (c02 * rx + c12 * rz + c22 * ra) / det
-        for i, k in enumerate(free):
-            q[:, k] = np.where(solved, q[:, k], q[:, k] + w[i] * (jx[i] * y0 + jz[i] * y1 + L * y2))
+        step = [w[i] * (jx[i] * y0 + jz[i] * y1 + L * y2) for i in range(len(free))]
+        # take the step where it lowers the residual, else halve it (module doc)
+        pending = ~solved
+        scale = np.ones(q.shape[0])
+        for _h in range(HALVINGS + 1):
+            trial = q.copy()
+            for i, k in enumerate(free):
+                trial[:, k] = q[:, k] + scale * step[i]
+            _, at, (xt, zt) = chain_points(chain, base, trial)
+            ux, uz, ua = target[0] - xt, target[1] - zt, L * (angle - at)
+            better = pending & (ux * ux + uz * uz + ua * ua < err)
+            q[better] = trial[better]
+            pending &= ~better
+            if not pending.any():
+                break
+            scale = scale * 0.5
+        solved |= pending  # no step lowers its residual: it stops here
     return q
 
 

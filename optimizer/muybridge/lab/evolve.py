@@ -22,7 +22,7 @@ from typing import Any
 
 from ..experiments.config import load_config
 from ..experiments.runner import motion_of, optimise
-from ..morph.study import fit_sinusoids
+from ..motion.fourier import fit_sinusoids
 from ..motion.gaitfile import ExprCurve, GaitMotion, write_gait
 from ..sim.kd import format_kd
 from .live import LabError, LivePhysics

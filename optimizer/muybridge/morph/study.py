@@ -37,10 +37,9 @@ from ..ge import EngineConfig
 from ..ge.search import SearchSpec, run_search
 from ..ge.writer import SeedCurve, write_grammar
 from ..model import ModelFile, build_skeleton, format_model_file, parse_model_file
-from ..motion.fourier import fourier_fit
+from ..motion.fourier import fit_sinusoids
 from ..motion.gaitfile import ExprCurve, format_gait, load_gait, read_gait_blocks
 from ..motion.phenotype import parse_phenotype
-from ..motion.sinusoids import Sinusoid, SumOfSinusoids
 from ..sim.kd import KdFile, load_kd
 from ..sim.simulator import SimConfig
 from .fitness import MorphFitness, MorphSpec, morph_fractions
@@ -110,7 +109,8 @@ def seed_curves(path: str | Path) -> list[SeedCurve]:
     for curve in blocks[0].curves.values():
         if not isinstance(curve, ExprCurve):
             raise ConfigError("seed curves must be SIN expressions", file=path)
-        s = curve.sinusoids if curve.sinusoids is not None else fit_sinusoids(curve)
+        s = curve.sinusoids if curve.sinusoids is not None else fit_sinusoids(
+            curve, samples=FIT_SAMPLES, harmonics=FIT_HARMONICS, threshold=FIT_THRESHOLD)
         out.append((s.offset, [(t.harmonic, t.amplitude, t.phase) for t in s.terms]))
     return out
 
@@ -120,22 +120,12 @@ FIT_HARMONICS = (1, 12)
 FIT_THRESHOLD = 0.25  # degrees, the project's seed setting (data/seed/trot.toml)
 
 
-def fit_sinusoids(curve: ExprCurve, *, harmonics: tuple[int, int] = FIT_HARMONICS,
-                  threshold: float = FIT_THRESHOLD):
-    """The sum of sinusoids nearest a periodic curve (module doc of `seed_curves`; any object
-    with `evaluate(phase)`), with the amplitudes and phases rounded to 4 decimals (what a
-    grammar alternative carries)."""
-
-    t = np.arange(FIT_SAMPLES) / FIT_SAMPLES
-    fit = fourier_fit(curve.evaluate(t), threshold=threshold, harmonics=harmonics)
-    return SumOfSinusoids(round(fit.offset, 4), tuple(
-        Sinusoid(round(x.amplitude, 4), x.harmonic, round(x.phase, 4)) for x in fit.terms))
-
-
 def fit_error(curve: ExprCurve) -> float:
-    """Largest |curve - fit_sinusoids(curve)| over a cycle (degrees)."""
+    """Largest |curve - its seed_curves fit| over a cycle (degrees)."""
     t = np.linspace(0, 1, 1001)
-    return float(np.max(np.abs(curve.evaluate(t) - fit_sinusoids(curve).evaluate(t))))
+    fit = fit_sinusoids(curve, samples=FIT_SAMPLES, harmonics=FIT_HARMONICS,
+                        threshold=FIT_THRESHOLD)
+    return float(np.max(np.abs(curve.evaluate(t) - fit.evaluate(t))))
 
 
 def _template(*paths: Path) -> tuple[str, str]:

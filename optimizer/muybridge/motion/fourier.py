@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -70,3 +71,16 @@ def fourier_fit(
         if spec.amplitudes[k - 1] >= threshold and spec.amplitudes[k - 1] > 0
     )
     return SumOfSinusoids(spec.offset, terms)
+
+
+def fit_sinusoids(curve: Any, *, samples: int = 256, harmonics: tuple[int, int] = (1, 12),
+                  threshold: float = 0.25, decimals: int = 4) -> SumOfSinusoids:
+    """The sum of sinusoids nearest a periodic curve (any object with `evaluate(phase)`):
+    sampled at `samples` uniform phases, `fourier_fit`, amplitudes and phases rounded to
+    `decimals` (what a gait file or a grammar alternative carries). The defaults are the
+    project's seed setting (data/seed/trot.toml: harmonics 1-12, 0.25 degrees)."""
+    t = np.arange(samples) / samples
+    fit = fourier_fit(curve.evaluate(t), threshold=threshold, harmonics=harmonics)
+    return SumOfSinusoids(round(fit.offset, decimals), tuple(
+        Sinusoid(round(x.amplitude, decimals), x.harmonic, round(x.phase, decimals))
+        for x in fit.terms))

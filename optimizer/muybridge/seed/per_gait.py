@@ -17,6 +17,7 @@ data/gaits/neck_motion.toml) and, at run time, the gait's Table B.3 limb phases.
     source = "file"                 # e.g. the best gait of a physics optimisation
     file = "runs/gallop/best.gait"  # a GAIT block, copied as it is ...
     harmonics = 12                  # ... or, given this, refitted to sums of sinusoids
+    ground = "lowest_sole"          # the kinematic side's ground for it (below)
 
 Paths are relative to the repository root. `muybridge adjusters motion` writes the files.
 
@@ -26,6 +27,12 @@ defined on sums of sinusoids (§10.2), the runtime evaluates those fastest, and 
 smoothness bound measures harmonics; so each curve is sampled (`FIT_SAMPLES` phases) and
 Fourier-fitted with harmonics 1..`harmonics`, terms of at least `threshold` degrees (default
 `FIT_THRESHOLD`), and the largest deviation is written into the file's comments.
+
+`ground` (file sources; default "standing"): where the kinematic CMA score puts the ground for
+this gait's hooves (`fitness.kinematic` module doc). A physics-evolved gait is carried crouched,
+its hooves above the standing sole plane with the trunk standing, so its kinematic duty factor
+and extent are measured against the lowest its hooves reach ("lowest_sole"). `ground_mode`
+hands the setting to the adjuster evolution and the KGTS tables.
 """
 
 from __future__ import annotations
@@ -41,7 +48,7 @@ import numpy as np
 from .. import REPO_ROOT
 from ..biomech.tables import neck_motion, read_toml
 from ..motion.bones import NECK_CURVES
-from ..motion.fourier import fourier_fit
+from ..motion.fourier import fit_sinusoids
 from ..motion.gaitdata import MOTION_DIR, NATURAL_GAITS
 from ..motion.gaitfile import (
     ExprCurve,
@@ -58,6 +65,8 @@ NECK_DECIMALS = 3
 FIT_SAMPLES = 512
 FIT_THRESHOLD = 0.1  # degrees
 FIT_DECIMALS = 4
+#: the values of `ground`: where the kinematic CMA score puts the ground (fitness.kinematic)
+GROUNDS = ("standing", "lowest_sole")
 
 
 @dataclass(frozen=True)
@@ -68,6 +77,7 @@ class GaitSource:
     note: str
     harmonics: int | None = None  # file: refit to harmonics 1..N (None: copy as it is)
     threshold: float = FIT_THRESHOLD
+    ground: str = "standing"  # the CMA's ground for this gait (module doc)
 
 
 def load_sources(path: str | Path = SOURCES_FILE) -> dict[str, GaitSource]:
@@ -87,8 +97,8 @@ def load_sources(path: str | Path = SOURCES_FILE) -> dict[str, GaitSource]:
         where = table.get(key)
         if not isinstance(where, str):
             raise GaitFileError(f"[{gait}] needs {key} = \"PATH\"", file=path)
-        allowed = {"source", key, "note"} | ({"harmonics", "threshold"} if kind == "file"
-                                             else set())
+        allowed = {"source", key, "note"} | ({"harmonics", "threshold", "ground"}
+                                             if kind == "file" else set())
         extra = sorted(set(table) - allowed)
         if extra:
             raise GaitFileError(f"[{gait}] unknown keys {extra}", file=path,
@@ -103,13 +113,22 @@ def load_sources(path: str | Path = SOURCES_FILE) -> dict[str, GaitSource]:
                 or not threshold >= 0:
             raise GaitFileError(f"[{gait}] threshold must be a number >= 0 (degrees), got "
                                 f"{threshold!r}", file=path)
+        ground = table.get("ground", "standing")
+        if ground not in GROUNDS:
+            raise GaitFileError(f"[{gait}] ground must be one of {', '.join(GROUNDS)}, got "
+                                f"{ground!r}", file=path)
         out[gait] = GaitSource(gait, kind, REPO_ROOT / where, str(table.get("note", "")),
-                               harmonics, float(threshold))
+                               harmonics, float(threshold), ground)
     unknown = sorted(set(doc) - set(NATURAL_GAITS))
     if unknown:
         raise GaitFileError(f"unknown gaits {unknown}", file=path,
                             hint=f"one of {', '.join(NATURAL_GAITS)}")
     return out
+
+
+def ground_mode(gait: str, path: str | Path = SOURCES_FILE) -> str:
+    """The CMA ground of `gait`'s committed motion data (module doc)."""
+    return load_sources(path)[gait].ground
 
 
 def neck_curve(gait: str, name: str) -> ExprCurve:
@@ -166,12 +185,12 @@ def refit_sinusoids(block: GaitMotion, harmonics: int, threshold: float = FIT_TH
                     ) -> tuple[GaitMotion, float]:
     """`block` with every curve replaced by its Fourier fit (module doc), and the largest
     deviation from the original over a cycle (degrees, 1000 phases)."""
-    t = np.arange(FIT_SAMPLES) / FIT_SAMPLES
     check = np.arange(1000) / 1000
     curves, worst = {}, 0.0
     for name, curve in block.curves.items():
-        fit = fourier_fit(curve.evaluate(t), threshold=threshold, harmonics=(1, harmonics))
-        fitted = ExprCurve.from_sinusoids(fit.rounded(FIT_DECIMALS))
+        fitted = ExprCurve.from_sinusoids(fit_sinusoids(
+            curve, samples=FIT_SAMPLES, harmonics=(1, harmonics), threshold=threshold,
+            decimals=FIT_DECIMALS))
         worst = max(worst, float(np.max(np.abs(fitted.evaluate(check)
                                                 - curve.evaluate(check)))))
         curves[name] = fitted

@@ -88,9 +88,14 @@ fn chain_points(
 /// Residual (m; the sole angle's in `angle_scale` metres per radian) at which a limb counts
 /// as solved (`SOLVED`).
 const SOLVED: f64 = 1e-12;
+/// Times a step that does not lower the residual is halved before the frame stops
+/// (`HALVINGS`).
+const HALVINGS: usize = 5;
 
 /// `solve_limb`: damped least squares from `q` (in place) to the sole at `target` with the
-/// hoof at `angle`, up to `iterations` steps, none once solved. `joints` and `end` are the
+/// hoof at `angle`, up to `iterations` steps, none once solved; a step is taken only where it
+/// lowers the squared residual, else halved up to `HALVINGS` times, and a limb no step
+/// improves stops there (the reference's module doc says why). `joints` and `end` are the
 /// chain's points at `q` (`chain_points`), which the caller has already.
 #[allow(clippy::too_many_arguments)]
 fn solve_limb(
@@ -106,15 +111,13 @@ fn solve_limb(
     let n = c.rest.len();
     let l = st.angle_scale;
     let lam = st.damping;
-    for it in 0..st.iterations {
-        if it > 0 {
-            end = chain_points(c, base, q, &mut joints[..n]);
-        }
+    for _ in 0..st.iterations {
         let (a, (ex, ez)) = end;
         let (rx, rz, ra) = (target.0 - ex, target.1 - ez, l * (angle - a));
         if rx.abs().max(rz.abs()).max(ra.abs()) <= SOLVED {
             break;
         }
+        let err = rx * rx + rz * rz + ra * ra;
         let (mut a00, mut a01, mut a02, mut a11, mut a12, mut a22) = (lam, 0.0, 0.0, lam, 0.0, lam);
         let mut jac = [(0.0, 0.0, 0.0); 8];
         let mut m = 0;
@@ -159,14 +162,39 @@ fn solve_limb(
         let y0 = (c00 * rx + c01 * rz + c02 * ra) / det;
         let y1 = (c01 * rx + c11 * rz + c12 * ra) / det;
         let y2 = (c02 * rx + c12 * rz + c22 * ra) / det;
-        let mut i = 0;
-        for (k, qk) in q.iter_mut().enumerate().take(n) {
-            if c.dofs[k].is_none() {
-                continue;
+        let mut step = [0.0; 8];
+        for (i, &(w, jx, jz)) in jac[..m].iter().enumerate() {
+            step[i] = w * (jx * y0 + jz * y1 + l * y2);
+        }
+        // take the step where it lowers the residual, else halve it
+        let mut scale = 1.0;
+        let mut taken = false;
+        let mut trial = [0.0; 8];
+        let mut trial_joints = [(0.0, 0.0); 8];
+        for _ in 0..=HALVINGS {
+            trial[..n].copy_from_slice(&q[..n]);
+            let mut i = 0;
+            for (k, tk) in trial.iter_mut().enumerate().take(n) {
+                if c.dofs[k].is_none() {
+                    continue;
+                }
+                *tk = q[k] + scale * step[i];
+                i += 1;
             }
-            let (w, jx, jz) = jac[i];
-            *qk += w * (jx * y0 + jz * y1 + l * y2);
-            i += 1;
+            let trial_end = chain_points(c, base, &trial[..n], &mut trial_joints[..n]);
+            let (at, (xt, zt)) = trial_end;
+            let (ux, uz, ua) = (target.0 - xt, target.1 - zt, l * (angle - at));
+            if ux * ux + uz * uz + ua * ua < err {
+                q[..n].copy_from_slice(&trial[..n]);
+                joints[..n].copy_from_slice(&trial_joints[..n]);
+                end = trial_end;
+                taken = true;
+                break;
+            }
+            scale *= 0.5;
+        }
+        if !taken {
+            break; // no step lowers its residual: it stops here
         }
     }
 }
