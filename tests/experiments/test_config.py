@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import pytest
 
+from muybridge import REPO_ROOT
 from muybridge.errors import ConfigError
 from muybridge.experiments.config import EXPERIMENT_DIR, load_config, load_toml, merge
 from muybridge.experiments.suite import experiment_names, load_experiment
@@ -112,3 +113,19 @@ def test_overrides_are_typed_replacements_and_change_the_key(tmp_path):
     assert c.with_threads(1).key() == c.key()  # threads change no result
     with pytest.raises(ConfigError, match="population_size"):
         c.with_ge(population_size=10 ** 12)
+
+
+def test_the_flight_component_keeps_older_runs_identities(tmp_path):
+    # runs made before the flight component (results/finished) are found by their key: with
+    # no flight weight a config's table and key carry no flight keys
+    base = (REPO_ROOT / "data" / "experiments" / "trot-concatenating.toml").read_text()
+    plain = load_config("trot-concatenating")
+    assert "flight" not in plain.to_dict()["fitness"]
+    zero, some = tmp_path / "zero.toml", tmp_path / "some.toml"
+    zero.write_text(base.replace("[fitness]", "[fitness]\nflight = 0.0", 1))
+    some.write_text(base.replace("[fitness]", "[fitness]\nflight = 0.2\nflight_hind = 0.2", 1))
+    assert load_config(zero).key() == plain.key()
+    flight = load_config(some)
+    assert flight.key() != plain.key()
+    assert flight.to_dict()["fitness"]["flight_hind"] == 0.2
+    assert flight.fitness.weights.flight_fore == 0.27

@@ -81,6 +81,20 @@ def test_band_costs_only_the_error_beyond_its_width():
         FitnessWeights(band_width=0)
 
 
+def test_flight_costs_only_the_height_beyond_its_limits():
+    m = measured()
+    m.hoof_flight = {"FL": 0.30, "FR": 0.36, "HL": 0.15, "HR": 0.17}  # fore 0.33, hind 0.16
+    plain = score(m, PRED, MASS, FitnessWeights())
+    assert plain.components["flight"] == 0.0  # weight 0: the thesis's score
+    s = score(m, PRED, MASS, FitnessWeights(flight=0.5, flight_fore=0.3, flight_hind=0.2))
+    assert s.errors["flight_fore"] == pytest.approx(0.33)
+    # fore: 10 (0.33 - 0.3) / 0.3 = 1 -> 1^2; hind 0.16 < 0.2 -> 0
+    assert s.components["flight"] == pytest.approx(0.5 * 1.0)
+    assert s.fitness == pytest.approx(plain.fitness + 0.5)
+    with pytest.raises(ValueError, match="flight_fore"):
+        FitnessWeights(flight=1, flight_hind=0)
+
+
 def test_double_the_prediction_is_the_worst_score():
     # hind duty 0.8 = double 0.4: at the edge of eq 8.2's 0-10 range -> worst
     s = score(measured(duty=(0.5, 0.5, 0.8, 0.8)), PRED, MASS)

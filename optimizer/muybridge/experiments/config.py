@@ -34,6 +34,8 @@ A config file (examples in `data/experiments/`)::
     distance = 0.0
     band = 0.0                          # an extension: errors beyond band_width (default:
                                         # [verify] tolerance) cost extra (fitness/physics.py)
+    flight = 0.0                        # an extension: hoof flight beyond flight_fore /
+                                        # flight_hind (m; 0.27 / 0.17) costs extra
     invalid = "graded"                  # or "thesis" (see muybridge.experiments.fitness)
 
     [verify]                            # the best is re-simulated for longer at the end
@@ -247,7 +249,8 @@ class OptimiseConfig:
         out: dict[str, Any] = {
             "optimise": opt, "grammar": grammar, "ge": ge,
             "sim": {k: v for k, v in sim.items() if v is not None},
-            "fitness": {**asdict(self.fitness.weights), "invalid": self.fitness.invalid},
+            "fitness": {**_weights_dict(self.fitness.weights),
+                        "invalid": self.fitness.invalid},
             "verify": asdict(self.verify),
             "executor": {k: v for k, v in asdict(self.executor).items() if v is not None},
         }
@@ -273,6 +276,16 @@ class OptimiseConfig:
     def key(self) -> str:
         text = json.dumps(self.identity(), sort_keys=True, separators=(",", ":"))
         return hashlib.sha256(text.encode()).hexdigest()[:10]
+
+
+def _weights_dict(w: FitnessWeights) -> dict[str, Any]:
+    """The weights as a config table; the flight component's keys only where it has weight,
+    so every run made before it existed keeps its identity (`key`)."""
+    out = asdict(w)
+    if not w.flight:
+        for k in ("flight", "flight_fore", "flight_hind"):
+            out.pop(k)
+    return out
 
 
 # ---- files --------------------------------------------------------------------------------
@@ -604,7 +617,10 @@ def _parse_fitness(data: object, fail: Fail, verify: object) -> FitnessConfig:
         deviation=t.float("deviation", d.deviation, 0, big),
         band=t.float("band", d.band, 0, big),
         band_width=t.float("band_width", min(max(float(tolerance), 1e-6), 0.999999), 0, 1,
-                           open_lo=True, open_hi=True))
+                           open_lo=True, open_hi=True),
+        flight=t.float("flight", d.flight, 0, big),
+        flight_fore=t.float("flight_fore", d.flight_fore, 0, 10, open_lo=True),
+        flight_hind=t.float("flight_hind", d.flight_hind, 0, 10, open_lo=True))
     invalid = t.str("invalid", "thesis", choices=INVALID_MODES)
     t.done()
     return FitnessConfig(weights=weights, invalid=invalid)  # type: ignore[arg-type]
@@ -632,7 +648,8 @@ def _parse_schedule(raw: object, fail: Fail, generations: int) -> tuple[EpochCon
     if not isinstance(raw, list):
         raise fail("`schedule` must be an array of tables ([[schedule]])", "schedule")
     epochs = []
-    weight_names = tuple(k for k in asdict(FitnessWeights()) if k != "band_width")
+    weight_names = tuple(k for k in asdict(FitnessWeights())
+                         if k not in ("band_width", "flight_fore", "flight_hind"))
     for k, e in enumerate(raw):
         t = _Table(e, "schedule", fail)
         if not t.has("first"):

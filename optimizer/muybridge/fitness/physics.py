@@ -28,6 +28,13 @@ Readings of the thesis, made explicit:
   15 %). The band component adds, per measure (fore/hind stride and duty factor), the squared
   normalised error beyond `band_width` (relative): band score = weight x sum max(0, norm -
   10 x band_width)^2; inside the band it adds nothing.
+- Flight (an extension, weight 0 by default): chapter 8's components never see how high a
+  hoof swings, and GE found trots and walks that lift the hooves 0.6-0.8 m
+  (data/gaits/motion/README.md). Per limb pair, the hoof flight (`sim.measure`) beyond
+  `flight_fore` / `flight_hind` costs its normalised excess squared: flight score = weight x
+  sum max(0, 10 (h - limit) / limit)^2. The default limits are 1.5 x what the published trot
+  (data/seed/trot.gait, Back et al. 1995 joint angles) lifts this model's hooves with the
+  trunk standing: 0.18 m fore, 0.11 m hind.
 - Invalid motion (§8.2.1: "unstable ... flip, fall or move vertically over some threshold"):
   see `sim.measure.ValidityLimits`; an invalid run scores WORST_SCORE and never raises. Its
   simulation stops once the score is settled (`sim.measure` "Early stopping"; same scores).
@@ -75,6 +82,9 @@ class FitnessWeights:
     deviation: float = 0.0
     band: float = 0.0
     band_width: float = 0.15
+    flight: float = 0.0
+    flight_fore: float = 0.27  # m, the limits of the flight component (module doc)
+    flight_hind: float = 0.17
 
     def __post_init__(self) -> None:
         for k, v in asdict(self).items():
@@ -82,6 +92,8 @@ class FitnessWeights:
                 raise ValueError(f"fitness weight {k} must be finite and >= 0, got {v}")
         if not 0 < self.band_width < 1:
             raise ValueError(f"band_width must lie in (0, 1), got {self.band_width}")
+        if not (self.flight_fore > 0 and self.flight_hind > 0):
+            raise ValueError("flight_fore and flight_hind must be > 0 (m)")
 
 
 @dataclass(frozen=True)
@@ -157,6 +169,9 @@ def score(m: Measurements, pred: Predictions, mass: float,
     err["energy_ratio"] = m.energy_per_cycle / e_min
     limbs = ("FL", "FR", "HL", "HR")
     err["deviation_sum_deg"] = sum(m.deviation_deg.get(k, 0.0) for k in limbs)
+    if m.hoof_flight:
+        err["flight_fore"] = pair(m.hoof_flight, "FL", "FR")
+        err["flight_hind"] = pair(m.hoof_flight, "HL", "HR")
     comps = {
         "stride": w.stride * component_score(err["stride_fore"], err["stride_hind"]),
         "duty": w.duty * component_score(err["duty_fore"], err["duty_hind"]),
@@ -165,6 +180,10 @@ def score(m: Measurements, pred: Predictions, mass: float,
         "deviation": w.deviation * err["deviation_sum_deg"] / DEVIATION_REFERENCE_DEG,
         "band": w.band * sum(max(0.0, err[k] - NORMALISED_RANGE * w.band_width) ** 2
                              for k in BAND_MEASURES) if w.band else 0.0,
+        "flight": w.flight * sum(
+            max(0.0, NORMALISED_RANGE * (err[k] - lim) / lim) ** 2
+            for k, lim in (("flight_fore", w.flight_fore), ("flight_hind", w.flight_hind))
+            if k in err) if w.flight else 0.0,
     }
     checked = {"stride_fore": w.stride, "stride_hind": w.stride, "duty_fore": w.duty,
                "duty_hind": w.duty, "distance": w.distance}

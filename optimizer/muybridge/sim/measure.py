@@ -19,6 +19,8 @@ Definitions (all over the measured cycles only, unless "whole run"):
   corrected axes, reported apart (never part of `energy`).
 - Motion-curve deviation (§9.1.1): per limb, the mean over the window and over the limb's free
   joints of |q - q*| in degrees.
+- Hoof flight: per limb, how high its sole centre rises over the window above its median
+  height while in contact (m): what the eye reads as a high-stepping swing.
 - Whole run: trunk pitch / roll extremes (degrees; nose up, left side up positive), the trunk's
   up axis (flip when it points down), trunk height relative to its stance height above the
   ground under it (sag < 0, rise > 0), and simulation health (non-finite values, MuJoCo's reset
@@ -136,6 +138,7 @@ class Measurements:
     energy_per_cycle: float = 0.0
     energy_by_part: dict[str, float] = field(default_factory=dict)
     deviation_deg: dict[str, float] = field(default_factory=dict)  # FL FR HL HR neck
+    hoof_flight: dict[str, float] = field(default_factory=dict)  # FL FR HL HR, m (module doc)
     balance_energy: float = 0.0
     balance_torque_share: float = 0.0  # sum |tau_balance| / sum |tau_joints|
     balance_peak_fraction: float = 0.0  # max |tau_balance| / its bound
@@ -351,6 +354,9 @@ def measure_run(horse: HorseMjcf, plan: GaitPlan, S: np.ndarray, controls: np.nd
             m.stride_length[limb] = float(strides.mean())
         else:
             m.stride_length[limb] = float((hoof[k1, li, 0] - hoof[k0, li, 0]) / plan.cycles)
+        z = hoof[w_idx, li, 2]
+        down = c[w_idx]
+        m.hoof_flight[limb] = float(z.max() - (np.median(z[down]) if down.any() else z.min()))
     m.distance = float(pos[k1, 0] - pos[k0, 0])
     m.velocity = m.distance / window_time
     m.lateral_drift = float(pos[k1, 1] - pos[k0, 1])
