@@ -96,6 +96,27 @@ def test_a_hoof_that_never_lifts_strides_as_far_as_it_slides(setup, skeleton):
         assert v == pytest.approx(0.25 * m.measured_seconds / plan.cycles, rel=0.01)
 
 
+def test_hoof_flight_is_the_swing_peak_above_the_stance_height(setup, skeleton):
+    # sole centres 0.04 m up in stance (the hoof box's half height), a half-sine arc in swing
+    # peaking at a different height per limb: hoof flight is that peak above 0.04
+    horse, plan = setup
+    S, controls = synthetic(horse, plan, skeleton)
+    L = horse.sensors
+    t = plan.times()
+    u = np.mod(plan.limb_phases(t), 1.0)
+    duty = np.asarray(DUTY)
+    peak = np.array([0.30, 0.20, 0.12, 0.45])
+    swing = np.clip((u - duty) / (1 - duty), 0, 1)
+    hoof = S[0, :, L["hoof_pos"]].reshape(len(t), 4, 3)
+    hoof[..., 2] = 0.04 + np.where(u >= duty, peak * np.sin(np.pi * swing), 0.0)
+    S[0, :, L["hoof_pos"]] = hoof.reshape(len(t), 12)
+    m = measure_batch(horse, plan, S, controls)[0]
+    arc_step = np.pi * plan.timestep * plan.stride_frequency / (1 - duty.min())
+    for limb, h in zip(("FL", "FR", "HL", "HR"), peak):
+        # the sampled arc's top is within a step of its peak
+        assert m.hoof_flight[limb] == pytest.approx(h, abs=h * arc_step ** 2), limb
+
+
 @pytest.mark.parametrize("kind", ["nan", "reset", "speed"])
 def test_divergence_is_detected_not_raised(setup, skeleton, kind):
     horse, plan = setup
