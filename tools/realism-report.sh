@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Regenerates results/realism/: the grounded-motion measure (`muybridge realism`) of the Table
 # 10.2 plan, of the 60 s controller sweep (data/sessions/sweep-60s.mid) and of the 58 s turning
-# session (data/sessions/turns-58s.mid: full left, full right and half right at each gait) in
+# session (data/sessions/turns-58s.mid: full left, full right and half right at each gait; on
+# the flat and on the game's hills, godot_project/data/hills.terrain.json) in
 # the reference trace, the Godot telemetry and (the plan) the exported USD stage, the plots,
 # and side-view shots of the four gaits at touchdown and mid-stance (Xvfb). Needs
 # `make setup-godot native`.
@@ -28,6 +29,9 @@ turns="$here/data/sessions/turns-58s.mid"
 "$py" kgts run --session "$session" --mode automatic --auto-check button --library "$lib" \
     --trace "$tmp/session-ref.jsonl" >/dev/null
 "$py" kgts run --session "$turns" --library "$lib" --trace "$tmp/turns-ref.jsonl" >/dev/null
+hills="$here/godot_project/data/hills.terrain.json"
+"$py" kgts run --session "$turns" --library "$lib" --trace "$tmp/hills-ref.jsonl" \
+    --terrain "$hills" >/dev/null
 # the game, headless at a fixed 1/60 s step
 timeout -k 10 600 "$godot" --headless --path "$here/godot_project" -- --plan "$plan" \
     --telemetry "$tmp/plan-godot.jsonl" --no-midi-devices >/dev/null 2>&1
@@ -36,12 +40,15 @@ timeout -k 10 600 "$godot" --headless --path "$here/godot_project" -- --midi "$s
     --no-midi-devices >/dev/null 2>&1
 timeout -k 10 600 "$godot" --headless --path "$here/godot_project" -- --midi "$turns" \
     --telemetry "$tmp/turns-godot.jsonl" --no-midi-devices >/dev/null 2>&1
+timeout -k 10 600 "$godot" --headless --path "$here/godot_project" -- --midi "$turns" \
+    --terrain "$hills" --telemetry "$tmp/hills-godot.jsonl" --no-midi-devices >/dev/null 2>&1
 # the USD export of the plan at 60 time codes a second (the skinned mesh's lowest hoof vertex)
 "$py" export usd --out "$tmp/plan.usdc" --plan "$plan" --fps 60 >/dev/null
 
 # `realism` exits 1 when a segment misses the bar: the report is written all the same
 # (from the temporary directory, so each report's "source" is the trace's name, not a path)
-for name in plan-ref plan-godot session-ref session-godot turns-ref turns-godot; do
+for name in plan-ref plan-godot session-ref session-godot turns-ref turns-godot hills-ref \
+        hills-godot; do
     (cd "$tmp" && "$py" realism "$name.jsonl" --out "$out/$name.json" >/dev/null) || true
 done
 (cd "$tmp" && "$py" realism plan.usdc --out "$out/plan-usd.json" >/dev/null) || true

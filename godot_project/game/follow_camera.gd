@@ -11,6 +11,8 @@ const VIEWS := [
 ]
 
 var target: Node3D
+## the ground's height under the target (hills): the view keeps the same height above it
+var ground_height := 0.0
 ## the horse's heading (rad, about +Y; 0 = running towards -Z): the views turn with it
 var heading := 0.0
 var _heading := 0.0  # smoothed
@@ -48,7 +50,7 @@ func snap() -> void:
 
 func _focus_of(t: Node3D) -> Vector3:
 	var p := t.global_position
-	return Vector3(p.x, 1.05, p.z - 0.15)
+	return Vector3(p.x, 1.05 + ground_height, p.z - 0.15)
 
 
 func _process(delta: float) -> void:

@@ -2,7 +2,7 @@
 ##   godot4 --path godot_project -- [--library LIB.json] [--plan PLAN.toml|PLAN.json]
 ##       [--midi SESSION.mid] [--telemetry OUT.jsonl] [--fps 60] [--duration S] [--froude FR]
 ##       [--mode automatic|manual] [--auto-check cycle_start|button] [--midi-map MAP.json]
-##       [--tail S] [--no-midi-devices]
+##       [--tail S] [--terrain HILLS.terrain.json] [--no-midi-devices]
 ## With --plan or --midi and --headless the game plays the plan/session at a fixed 1/fps time
 ## step (not the wall clock), writes telemetry and quits: exit 0 when done, 2 on any error.
 extends RefCounted
@@ -21,6 +21,7 @@ var froude := 1.0  # start (no plan)
 var mode := ""  # "" = the library's
 var auto_check := ""
 var midi_map := ""  # "" = user://midi_map.json when present, else DEFAULT_MIDI_MAP
+var terrain := ""  # "" = the flat track; a *.terrain.json (muybridge terrain): open hills
 var midi_devices := true  # open OS MIDI inputs
 ## fixed time step (headless runs, tests): each frame advances the KGTS by 1/fps
 var fixed_step := false
@@ -29,7 +30,7 @@ var quit_when_done := false
 var error := ""
 
 const _VALUE_OPTIONS := ["library", "plan", "midi", "telemetry", "fps", "duration", "tail",
-	"froude", "mode", "auto_check", "midi_map"]
+	"froude", "mode", "auto_check", "midi_map", "terrain"]
 
 
 static func parse(args: PackedStringArray, headless: bool) -> RefCounted:

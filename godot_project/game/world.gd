@@ -1,6 +1,9 @@
 ## The ground and scenery around the horse: a ground plane that keeps under it (its shader
 ## draws in world coordinates, so the grid stays put while the plane moves), distance boards
 ## every 10 m along the track and trees beside it, recycled as the horse runs towards -Z.
+## With a terrain (`set_terrain`, the game's --terrain) the plane gives way to hills: 3 x 3
+## tiles of the terrain's mesh (exactly the surface the runtime plants on) recentred under
+## the horse, and the boards, trees and hoof prints stand on them.
 extends Node3D
 
 const GroundShader := preload("res://game/ground.gdshader")
@@ -12,6 +15,9 @@ const TREE_CELLS := 26
 var _ground: MeshInstance3D
 var _boards: Array = []
 var _trees: Array = []
+var terrain: Object = null  # KgtsTerrain, or null: the flat plane
+var _tiles: Array = []
+var _tile_step := Vector2.ZERO
 
 
 func _ready() -> void:
@@ -76,16 +82,57 @@ func _ready() -> void:
 	follow(Vector3.ZERO)
 
 
+## Puts the scenery on a loaded KgtsTerrain (null: back to the flat plane).
+func set_terrain(t: Object) -> void:
+	terrain = t
+	for tile in _tiles:
+		tile.queue_free()
+	_tiles.clear()
+	_ground.visible = terrain == null
+	if terrain == null:
+		return
+	var mesh: ArrayMesh = terrain.build_mesh()
+	var mat := ShaderMaterial.new()
+	mat.shader = GroundShader
+	mat.set_shader_parameter("show_track", false)  # open ground: no sand track
+	_tile_step = terrain.get_tile_step()
+	var n := 3 if terrain.is_periodic() else 1
+	for i in n * n:
+		var tile := MeshInstance3D.new()
+		tile.name = "Terrain%d" % i
+		tile.mesh = mesh
+		tile.material_override = mat
+		add_child(tile)
+		_tiles.append(tile)
+	follow(Vector3.ZERO)
+
+
+## The ground's height (Godot Y) under `at`: the terrain's, or 0.
+func ground_height(at: Vector3) -> float:
+	return terrain.height_at(at) if terrain != null else 0.0
+
+
 ## Keeps the ground under the horse at `at` (Godot frame) wherever it turns, and the track's
 ## boards and trees (along -Z from the start) around its distance down the track.
 func follow(at: Vector3) -> void:
 	var z := at.z
 	_ground.position = Vector3(snappedf(at.x, 50.0), 0, snappedf(z, 50.0))
+	if _tiles.size() == 9:
+		# the tile the horse is on and its eight neighbours (a periodic terrain repeats)
+		var cx := floorf(at.x / _tile_step.x)
+		var cz := floorf(at.z / _tile_step.y)
+		for i in 9:
+			_tiles[i].position = Vector3((cx + i % 3 - 1) * _tile_step.x, 0.0,
+				(cz + floorf(i / 3.0) - 1) * _tile_step.y)
+	if terrain != null:
+		_scatter_trees(at)
+		return
 	var base := floorf(-z / BOARD_EVERY) - 4.0
 	for i in BOARDS:
 		var k := base + i
 		var b: Node3D = _boards[i]
 		b.position = Vector3(2.4, 0, -k * BOARD_EVERY)
+		b.position.y = ground_height(b.position)
 		b.visible = k >= 0
 		b.get_node("Label").text = "%d m" % int(k * BOARD_EVERY)
 	var cell0 := floorf(-z / TREE_CELL) - 8.0
@@ -96,8 +143,36 @@ func follow(at: Vector3) -> void:
 			var h := _hash(k * 2.0 + side)
 			var sgn := -1.0 if side == 0 else 1.0
 			tree.position = Vector3(sgn * (11.0 + 16.0 * h), 0, -(k + _hash(k + 17.3 * side)) * TREE_CELL)
+			tree.position.y = ground_height(tree.position) - 0.1  # the trunk's foot in the slope
 			var s := 0.8 + 0.6 * _hash(k * 3.1 + side)
 			tree.scale = Vector3(s, s, s)
+			tree.visible = true
+
+
+## Open ground: one tree per 16 m cell of a 7 x 7 block around the horse, at a place hashed
+## from the cell (so a tree stays where it is as the block moves), on the slope; none within
+## 6 m of the horse (no track keeps them off its path). The distance boards belong to the
+## straight track: hidden.
+func _scatter_trees(at: Vector3) -> void:
+	const CELL := 16.0
+	for b in _boards:
+		b.visible = false
+	var cx := floorf(at.x / CELL) - 3.0
+	var cz := floorf(at.z / CELL) - 3.0
+	for i in _trees.size():
+		var tree: Node3D = _trees[i]
+		if i >= 49:
+			tree.visible = false
+			continue
+		var kx := cx + i % 7
+		var kz := cz + floorf(i / 7.0)
+		var seed := kx * 31.7 + kz * 7.13
+		var p := Vector3((kx + _hash(seed)) * CELL, 0.0, (kz + _hash(seed + 3.3)) * CELL)
+		p.y = ground_height(p) - 0.1
+		tree.position = p
+		var s := 0.8 + 0.6 * _hash(seed + 5.1)
+		tree.scale = Vector3(s, s, s)
+		tree.visible = Vector2(p.x - at.x, p.z - at.z).length() > 6.0
 
 
 static func _hash(x: float) -> float:
@@ -130,7 +205,15 @@ func print_hoof(at: Vector3) -> void:
 			_prints.append(mi)
 	var p: MeshInstance3D = _prints[_next_print]
 	_next_print = (_next_print + 1) % PRINTS
-	p.position = Vector3(at.x, 0.004, at.z)
+	p.position = Vector3(at.x, ground_height(at) + 0.004, at.z)
+	if terrain != null:
+		# lie on the slope: the ground's normal from its heights 5 cm either side
+		var e := 0.05
+		var dx: float = ground_height(at + Vector3(e, 0, 0)) - ground_height(at - Vector3(e, 0, 0))
+		var dz: float = ground_height(at + Vector3(0, 0, e)) - ground_height(at - Vector3(0, 0, e))
+		var up := Vector3(-dx, 2.0 * e, -dz).normalized()
+		var fwd := Vector3.FORWARD.slide(up).normalized()
+		p.basis = Basis.looking_at(fwd, up)
 	p.set_meta("age", 0.0)
 	p.visible = true
 

@@ -23,6 +23,7 @@ var options: RefCounted = null
 var error := ""
 var library: Object = null  # KgtsLibrary
 var runtime: Object = null  # KgtsRuntime
+var terrain: Object = null  # KgtsTerrain (--terrain), or null: the flat track
 var controls := Controls.new()
 var frame := {}
 var paused := false
@@ -100,8 +101,16 @@ func _start() -> void:
 	camera.target = rig.nodes[0]
 	_slots = library.get_slot_names()
 	_humerus = _slots.find("humerus_right")
+	if options.terrain != "":
+		terrain = ClassDB.instantiate("KgtsTerrain")
+		if not terrain.load(Options.resolve_path(options.terrain)):
+			_fail(terrain.last_error())
+			return
+		world.set_terrain(terrain)
 	runtime = ClassDB.instantiate("KgtsRuntime")
 	var ok: bool = runtime.set_library(library)
+	if ok and terrain != null:
+		ok = runtime.set_terrain(terrain)
 	if ok and options.mode != "":
 		ok = runtime.set_mode(options.mode)
 	if ok and options.auto_check != "":
@@ -130,7 +139,7 @@ func _start() -> void:
 		telemetry.stages_per_cycle = library.get_settings().stages_per_cycle
 		var err: String = telemetry.open(Options.resolve_path(options.telemetry), {
 			"library": lib_path, "plan": options.plan, "midi": options.midi, "fps": options.fps,
-			"fixed_step": options.fixed_step, "mode": runtime.get_mode(),
+			"fixed_step": options.fixed_step, "mode": runtime.get_mode(), "terrain": options.terrain,
 			"auto_check": runtime.get_auto_check(), "godot": Engine.get_version_info().string,
 			"native": ClassDB.class_call_static("MuybridgeRuntime", "version") if ClassDB.class_exists("MuybridgeRuntime") else ""}, _slots)
 		if err != "":
@@ -215,7 +224,7 @@ func _process(delta: float) -> void:
 		var root: Vector3 = rig.nodes[0].global_position
 		var hooves := {}
 		var hp: Array = rig.hoof_positions()
-		var hh: Array = rig.hoof_heights()
+		var hh: Array = rig.hoof_heights(terrain)
 		var heights := {}
 		for k in LIMBS.size():
 			hooves[LIMBS[k]] = [hp[k].x, hp[k].y, hp[k].z]
@@ -261,6 +270,7 @@ func _show(t: float) -> void:
 			world.print_hoof(rig.hoof_positions()[k])
 	_contacts = contacts
 	world.follow(rig.nodes[0].global_position)
+	camera.ground_height = world.ground_height(rig.nodes[0].global_position)
 	rig.animate_tail(frame.velocity, t)
 	if DisplayServer.get_name() == "headless":
 		return

@@ -119,9 +119,15 @@ func _replay_events(name: String, exact: bool) -> void:
 	check(rt.set_mode(s.mode) and rt.set_auto_check(s.auto_check)
 		and rt.set_stride_frequency_rule(s.stride_frequency), rt.last_error())
 	rt.set_exact_curves(exact)
+	if doc.input.has("terrain"):
+		var terrain = ClassDB.instantiate("KgtsTerrain")
+		check(terrain.load(_vectors_dir().path_join(doc.input.terrain)), terrain.last_error())
+		check(rt.set_terrain(terrain), rt.last_error())
 	check(rt.start(doc.input.froude), rt.last_error())
 	for e in doc.input.events:
-		var ok: bool = rt.push_event(e.time, e.type, e.get("froude", 0.0), e.get("gait", ""))
+		# a steer event's command travels in the value argument
+		var value: float = e.get("froude", e.get("steer", 0.0))
+		var ok: bool = rt.push_event(e.time, e.type, value, e.get("gait", ""))
 		check(ok, "push_event %s: %s" % [e, rt.last_error()])
 	var frames := _frames(rt, doc.input.sample_times)
 	_check_same(frames, doc.expected.frames, "%s frames (exact %s)" % [name, exact])
@@ -138,6 +144,15 @@ func test_automatic_button_events_with_reference_curves() -> void:
 
 func test_automatic_cycle_start_events() -> void:
 	_replay_events("kgts-automatic-cycle-start.json", false)
+
+
+func test_steering_events() -> void:
+	_replay_events("kgts-steering.json", false)
+
+
+## Open ground: the planted poses on the vectors' hills (KgtsTerrain + set_terrain).
+func test_terrain_events() -> void:
+	_replay_events("kgts-terrain.json", false)
 
 
 ## The comparison itself can fail: a nudge of 2e-9, a missing key, a wrong string, or a count

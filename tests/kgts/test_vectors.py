@@ -14,10 +14,11 @@ from muybridge.export.vectors import LIBRARY_FILE, VECTORS_DIR, build_vectors, f
 from muybridge.kgts.plan import parse_plan, run_plan
 from muybridge.kgts.planting import Planter
 from muybridge.kgts.runtime import Event, Kgts
+from muybridge.kgts.terrain import load_terrain
 from muybridge.model import DEFAULT_MODEL, load_skeleton
 from tests_helpers_json import assert_json_close
 
-FILES = sorted(p.name for p in VECTORS_DIR.glob("*.json"))
+FILES = sorted(p.relative_to(VECTORS_DIR).as_posix() for p in VECTORS_DIR.rglob("*.json"))
 
 
 @pytest.fixture(scope="module")
@@ -38,7 +39,7 @@ def test_committed_vectors_are_current(fresh):
 
 def test_vectors_stay_small():
     total = sum((VECTORS_DIR / n).stat().st_size for n in FILES)
-    assert total < 600 * 1024
+    assert total < 700 * 1024
 
 
 def close_frames(got, want):
@@ -71,7 +72,10 @@ def test_replay_from_the_committed_library_the_way_a_port_does(library):
             continue
         times = np.array(doc["input"]["sample_times"])
         # the planted poses too (the skeleton the library was written from: the default model)
-        planted = Planter(kgts, load_skeleton(DEFAULT_MODEL), library.settings.planting)
+        terrain = (load_terrain(VECTORS_DIR / doc["input"]["terrain"])
+                   if "terrain" in doc["input"] else None)
+        planted = Planter(kgts, load_skeleton(DEFAULT_MODEL), library.settings.planting,
+                          terrain)
         frames = frames_json(kgts.sample(times), planted.pose(times))
         close_frames(frames, doc["expected"]["frames"])
         assert_json_close(json.loads(json.dumps([c.to_dict() for c in kgts.changes])),

@@ -145,16 +145,18 @@ func hoof_positions() -> Array:
 	return out
 
 
-## Height of each hoof's lowest sole corner above the ground plane y = 0 (FL FR HL HR): what
-## the realism measure calls the hoof's height.
-func hoof_heights() -> Array:
+## Height of each hoof's lowest sole corner above the ground (FL FR HL HR): what the realism
+## measure calls the hoof's height. `ground`: a KgtsTerrain (each corner against the ground
+## under it), or null for the plane y = 0.
+func hoof_heights(ground: Object = null) -> Array:
 	var out := []
 	for k in LIMBS.size():
 		var i: int = _hooves[k]
 		var low := INF
 		if i >= 0:
 			for c in _hoof_corners[k]:
-				low = minf(low, (nodes[i].global_transform * c).y)
+				var p: Vector3 = nodes[i].global_transform * c
+				low = minf(low, p.y - (ground.height_at(p) if ground != null else 0.0))
 		out.append(low if i >= 0 else 0.0)
 	return out
 

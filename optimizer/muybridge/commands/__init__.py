@@ -17,6 +17,7 @@ COMMAND_MODULES: list[str] = [
     "simulate",
     "export",
     "kgts",
+    "terrain",
     "realism",
     "midi",
     "adjusters",

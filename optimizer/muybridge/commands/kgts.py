@@ -40,6 +40,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     r.add_argument("--trace", type=Path, default=None, metavar="OUT.jsonl",
                    help="write one JSON line per frame")
     r.add_argument("--fps", type=float, default=60.0, help="trace frames per second (60)")
+    r.add_argument("--terrain", type=Path, default=None, metavar="FILE.terrain.json",
+                   help="--trace: plant on this terrain (muybridge terrain) instead of the "
+                        "flat ground")
     r.add_argument("--plot", type=Path, default=None, metavar="DIR",
                    help="write footfalls.png (Fig. 10.5), humerus.png (Fig. 10.6) and "
                         "kinematics.png")
@@ -100,6 +103,10 @@ def run_plan_command(args: argparse.Namespace) -> CommandResult:
         from ..kgts.data import KgtsError
 
         raise KgtsError(f"--fps must be positive, got {args.fps}")
+    if args.terrain is not None and args.trace is None:
+        from ..errors import ConfigError
+
+        raise ConfigError("--terrain plants the --trace poses: give --trace too")
     plan = None
     if args.session is not None:
         kgts, duration = _session_kgts(args, data)
@@ -138,16 +145,19 @@ def run_plan_command(args: argparse.Namespace) -> CommandResult:
         import json
 
         from ..kgts.planting import Planter, planted_records
+        from ..kgts.terrain import load_terrain
 
+        terrain = load_terrain(args.terrain) if args.terrain is not None else None
         times = np.arange(0.0, duration, 1.0 / args.fps)
         frames = kgts.sample(times)
         skeleton = load_skeleton(DEFAULT_MODEL)
-        planted = Planter(kgts, skeleton, data.settings.planting).pose(times)
-        records = planted_records(frames, planted, skeleton)
+        planted = Planter(kgts, skeleton, data.settings.planting, terrain).pose(times)
+        records = planted_records(frames, planted, skeleton, terrain)
         lines = [json.dumps(r, allow_nan=False) for r in records]
         write_text_atomic(args.trace, "\n".join(lines) + "\n")
         data_out["trace"] = {"path": str(args.trace), "frames": len(frames), "fps": args.fps,
-                             "planting": data.settings.planting.enabled}
+                             "planting": data.settings.planting.enabled,
+                             "terrain": str(args.terrain) if args.terrain else None}
         text.append(f"\ntrace: {args.trace} ({len(frames)} frames at {args.fps:g} fps, "
                     f"planting {'on' if data.settings.planting.enabled else 'off'})")
     if args.plot is not None:

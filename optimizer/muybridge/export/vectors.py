@@ -25,6 +25,7 @@ from ..kgts.plan import parse_plan, run_plan
 from ..kgts.planting import PlantedFrames, Planter
 from ..kgts.runtime import Event, Frames, Kgts
 from ..kgts.stages import transition_stages
+from ..kgts.terrain import Terrain, hills
 from ..kgts.transition import transition_curves
 from ..model import DEFAULT_MODEL, load_skeleton
 from ..motion.slots import SLOTS, slot_curves
@@ -64,6 +65,22 @@ SCENARIOS: dict[str, dict[str, Any]] = {
         "froude": 2.0,
         "events": [
             {"time": 1.0, "type": "steer", "steer": 1.0},
+            {"time": 3.3, "type": "froude", "froude": 3.1},
+            {"time": 5.05, "type": "steer", "steer": -0.5},
+            {"time": 8.0, "type": "steer", "steer": 0.0},
+        ],
+        "end": 10.0,
+    },
+    "terrain": {
+        "description": "open ground (kgts/terrain.py): the steering run's turns and a "
+                       "trot->canter transition over periodic hills (inputs/"
+                       "hills.terrain.json, grades up to ~12 %), walking off the grid's edge "
+                       "into its next tile; plants on the terrain, the trunk following it",
+        "settings": {"mode": "automatic", "auto_check": "cycle_start"},
+        "froude": 2.0,
+        "terrain": "hills.terrain.json",
+        "events": [
+            {"time": 1.0, "type": "steer", "steer": 0.7},
             {"time": 3.3, "type": "froude", "froude": 3.1},
             {"time": 5.05, "type": "steer", "steer": -0.5},
             {"time": 8.0, "type": "steer", "steer": 0.0},
@@ -119,6 +136,9 @@ ADJ_FR = (0.5, 2.0, 3.7)
 CURVE_CASES = (("walk", 1.2, "trot", 1.9), ("trot", 2.3, "canter", 2.9),
                ("canter", 3.4, "gallop", 4.0), ("canter", 3.0, "trot", 2.0))
 CURVE_U = (0.0, 0.005, 0.1, 0.25, 0.333, 0.5, 0.61, 0.75, 0.9, 0.995, 1.0)
+#: the terrain scenario's hills: small (25 x 25 points) so the file stays a few KiB
+VECTOR_HILLS = {"seed": 3, "size": 48.0, "cell": 2.0, "grade": 0.12, "waves": 5,
+                "flat_start": 3.0}
 KIN_FROUDE = (0.05, 0.1, 0.37, 1.0, 1.5, 1.505, 1.51, 1.9, 2.5, 2.77, 3.5, 4.0, 4.5, 4.7)
 
 
@@ -206,9 +226,10 @@ def _plan_vector(data: KgtsData) -> dict[str, Any]:
     }
 
 
-def _planted(data: KgtsData, kgts: Kgts, times: list[float]) -> PlantedFrames:
+def _planted(data: KgtsData, kgts: Kgts, times: list[float],
+             ground: Terrain | None = None) -> PlantedFrames:
     sk = load_skeleton(DEFAULT_MODEL)
-    return Planter(kgts, sk, data.settings.planting).pose(np.array(times))
+    return Planter(kgts, sk, data.settings.planting, ground).pose(np.array(times))
 
 
 def _scenario_vector(data: KgtsData, name: str, spec: dict[str, Any]) -> dict[str, Any]:
@@ -219,15 +240,19 @@ def _scenario_vector(data: KgtsData, name: str, spec: dict[str, Any]) -> dict[st
     kgts.advance_to(spec["end"])
     times = _sample_times(spec["end"], kgts)
     frames = kgts.sample(times)
-    return {
+    terrain = hills(**VECTOR_HILLS) if "terrain" in spec else None
+    doc = {
         "format": FORMAT, "format_version": FORMAT_VERSION, "kind": "events",
         "description": spec["description"],
         "input": {"library": LIBRARY_FILE, "settings": d.settings.to_dict(),
                   "froude": spec["froude"], "events": [e.to_dict() for e in events],
                   "sample_times": times},
         "expected": {"changes": [c.to_dict() for c in kgts.changes],
-                     "frames": frames_json(frames, _planted(d, kgts, times))},
+                     "frames": frames_json(frames, _planted(d, kgts, times, terrain))},
     }
+    if "terrain" in spec:
+        doc["input"]["terrain"] = "inputs/" + spec["terrain"]
+    return doc
 
 
 def _adjuster_vector(data: KgtsData) -> dict[str, Any]:
@@ -320,6 +345,8 @@ def build_vectors() -> dict[str, str]:
                              "tables.json": _tables_vector(data)}
     for name, spec in SCENARIOS.items():
         files[f"kgts-{name}.json"] = _scenario_vector(data, name, spec)
+        if "terrain" in spec:
+            files["inputs/" + spec["terrain"]] = hills(**VECTOR_HILLS).to_json()
     return {name: _dumps(doc) for name, doc in files.items()}
 
 

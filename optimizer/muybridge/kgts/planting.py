@@ -12,8 +12,11 @@ Per limb, its current cycle (a gait cycle or its transition cycle) runs from `st
 
 1. Trunk (heave, pitch, roll emerge from the legs). For each limb, e(u) is how far its
    kinematic sole centre is above the ground with the trunk at its standing pose (the motion
-   data's own hoof height), negated. Its offset d is e in stance and, in swing, the smooth
-   blend from e at lift-off to e at the cycle's end (the next touchdown's pose is the end of
+   data's own hoof height), negated, plus the ground's height under the limb's first joint
+   at rest (its shoulder or hip on the path: flat z = 0 by default, a terrain heightmap in
+   kgts/terrain.py), so the trunk climbs and pitches with a slope. Its offset d is that in
+   stance and, in swing, the smooth blend from e at lift-off to e at the cycle's end (the
+   ground term as now; the next touchdown's pose is the end of
    the current cycle's curves: gait cycles are periodic, transitional curves end on the next
    gait's first value). Fore F and hind H offsets (means of left and right) set the heights
    of the shoulders and hips, hence the trunk's height and pitch; left L and right R the roll,
@@ -22,7 +25,9 @@ Per limb, its current cycle (a gait cycle or its transition cycle) runs from `st
    fore-left limb's cycle phase (the neck follows FL too), blended across transitions.
 2. Plants. At touchdown the hoof's sole centre is where the kinematic limb puts it with the
    trunk at its pose then, dropped onto the ground (`Ground.height`, flat z = 0 by default);
-   through the stance it is held there with the sole flat, the limb solved to reach it.
+   through the stance it is held there with the sole flat (on a terrain: lying on the
+   ground's slope along the heading, and raised where a side slope or the lean would put a
+   corner under the ground: `Planter.stand`), the limb solved to reach it.
 3. Reach guard. A planted limb may not have to reach further than `reach` times its
    straightened length (first joint to hoof joint, the sole flat under it): where the trunk
    of part 1 would stretch a limb further, the shoulders (fore) or hips (hind) come down by
@@ -64,12 +69,11 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Protocol
 
 import numpy as np
 
 from ..model import Kinematics, Skeleton
-from ..model.hoof import hoof_points, sole_corners
+from ..model.hoof import Ground, hoof_points, sole_corners
 from ..model.skeleton import LIMBS
 from ..motion.slots import slot_values_to_q
 from .path import lean
@@ -105,10 +109,6 @@ class PlantSettings:
                 "iterations": self.iterations, "damping": self.damping,
                 "angle_scale": self.angle_scale, "reach": self.reach,
                 "clearance": self.clearance, "lift": self.lift}
-
-
-class Ground(Protocol):
-    def height(self, x: np.ndarray, y: np.ndarray) -> np.ndarray: ...
 
 
 class FlatGround:
@@ -289,9 +289,10 @@ ABD_LIMIT = math.radians(30.0)
 
 def _sole_drop(chain: LimbChain, a: np.ndarray, theta: np.ndarray, angle: np.ndarray,
                up: tuple[np.ndarray, np.ndarray, np.ndarray]) -> np.ndarray:
-    """How far (world z) the sole's lowest corner is below its centre, the hoof at in-plane
-    `angle` in a limb plane turned by `theta` about the axis at angle `a` (the abduction
-    bone's), `up` the world z row of the trunk's rotation."""
+    """How far the sole's lowest corner is below its centre, the hoof at in-plane `angle` in
+    a limb plane turned by `theta` about the axis at angle `a` (the abduction bone's),
+    measured along `up` in the trunk's frame: the world z row of the trunk's rotation for
+    flat ground, the ground's unnormalised normal on a slope (`Planter.stand`)."""
     d = angle - a
     sd, cd, st, ct, sa, ca = np.sin(d), np.cos(d), np.sin(theta), np.cos(theta), np.sin(a), \
         np.cos(a)
@@ -304,14 +305,16 @@ def _sole_drop(chain: LimbChain, a: np.ndarray, theta: np.ndarray, angle: np.nda
 
 def _abduct(chain: LimbChain, base: tuple[np.ndarray, np.ndarray, np.ndarray], q: np.ndarray,
             target: tuple[np.ndarray, np.ndarray, np.ndarray], angle: np.ndarray,
-            up: tuple[np.ndarray, np.ndarray, np.ndarray], need: np.ndarray
+            up: tuple[np.ndarray, np.ndarray, np.ndarray], need: np.ndarray,
+            ground_up: tuple[np.ndarray, np.ndarray, np.ndarray]
             ) -> tuple[np.ndarray, tuple[np.ndarray, np.ndarray], np.ndarray]:
     """(abduction angle, the in-plane target (x, z), the target's distance from the joint)
     that bring the sole centre to `target` (x, y, z in the trunk's
     frame) with the limb below the abduction bone turned about that bone's forward axis (its
     direction from the flexion q). The target is first raised (along world z) by
     max(0, need + drop): `need` how far the lowest corner's floor is above the target
-    centre, drop `_sole_drop` (the lean and the abduction roll the sole)."""
+    centre, drop `_sole_drop` against the ground (`ground_up`: the lean, the abduction and a
+    side slope tilt the sole against it)."""
     joints, _, _ = chain_points(chain, base, q)
     if chain.abd is None:
         m, a = 0, np.zeros_like(need)
@@ -323,7 +326,7 @@ def _abduct(chain: LimbChain, base: tuple[np.ndarray, np.ndarray, np.ndarray], q
     ux, uz = np.cos(a), np.sin(a)
     theta = np.zeros_like(need)
     for _ in range(2):  # the drop depends on the angle; the angle barely on the drop
-        lift = np.maximum(0.0, need + _sole_drop(chain, a, theta, angle, up))
+        lift = np.maximum(0.0, need + _sole_drop(chain, a, theta, angle, ground_up))
         tx, ty, tz = (target[i] + lift * up[i] for i in range(3))
         if chain.abd is None:
             return theta, (tx, tz), np.zeros_like(need)
@@ -338,15 +341,18 @@ def _abduct(chain: LimbChain, base: tuple[np.ndarray, np.ndarray, np.ndarray], q
 def reach_limb(chain: LimbChain, base: tuple[np.ndarray, np.ndarray, np.ndarray],
                q0: np.ndarray, target: tuple[np.ndarray, np.ndarray, np.ndarray],
                angle: np.ndarray, settings: PlantSettings,
-               up: tuple[np.ndarray, np.ndarray, np.ndarray], need: np.ndarray
+               up: tuple[np.ndarray, np.ndarray, np.ndarray], need: np.ndarray,
+               ground_up: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
                ) -> tuple[np.ndarray, np.ndarray]:
     """(flexion (N, n_bones), abduction DOF value (N,)) putting the sole centre at `target`
     (x, y, z, the trunk's frame; raised so the sole's lowest corner is `need` or more above
     it, `_abduct`) with the hoof at `angle` in the limb's plane: the plane turned about the
     abduction bone so that the target lies in it, then `solve_limb` in it; again (up to
     ABD_PASSES) where the solved limb needs an abduction that would move the sole by more
-    than ABD_TOLERANCE (the solve moves the abduction bone)."""
-    theta, plane, arm = _abduct(chain, base, q0, target, angle, up, need)
+    than ABD_TOLERANCE (the solve moves the abduction bone). `ground_up`: the ground's
+    normal for the lowest corner (`_abduct`), `up` (flat ground) if None."""
+    ground_up = up if ground_up is None else ground_up
+    theta, plane, arm = _abduct(chain, base, q0, target, angle, up, need, ground_up)
     if chain.abd is None:
         return solve_limb(chain, base, q0, plane, angle, settings), theta
     sign = chain.abd[2]
@@ -356,7 +362,7 @@ def reach_limb(chain: LimbChain, base: tuple[np.ndarray, np.ndarray, np.ndarray]
         q = np.where(todo[:, None], solve_limb(chain, base, q, plane, angle, settings), q)
         if p == ABD_PASSES - 1:
             break
-        theta2, plane2, _ = _abduct(chain, base, q, target, angle, up, need)
+        theta2, plane2, _ = _abduct(chain, base, q, target, angle, up, need, ground_up)
         todo &= arm * np.abs(theta2 - theta) > ABD_TOLERANCE
         if not todo.any():
             break
@@ -409,6 +415,10 @@ class Planter:
         self.x_fore = float(np.mean([roots[k][0][0] for k in ("FL", "FR")]))
         self.x_hind = float(np.mean([roots[k][0][0] for k in ("HL", "HR")]))
         self.track = float(np.mean([abs(c.root[1]) for c in self.chains]))
+        #: where each limb's share of the trunk's height reads the ground: under its first
+        #: joint at rest (shoulder or hip), so the trunk follows a slope (part 1)
+        self.ground_points = [(float(roots[c.limb][0][0]), float(c.root[1]))
+                              for c in self.chains]
         #: how far each limb may reach from its first joint to its hoof joint: its length
         #: straightened times the settings' `reach` share (the reach guard)
         self.reach = [self.settings.reach * sum(math.hypot(ax, az) for ax, az in c.anchors)
@@ -459,6 +469,23 @@ class Planter:
         wx, wy = self.kgts.path.bend(np.asarray(x, dtype=float), np.asarray(y, dtype=float))
         return self.ground.height(wx, wy)
 
+    def stand(self, chain: LimbChain, wx: np.ndarray, wy: np.ndarray, heading: np.ndarray
+              ) -> tuple[np.ndarray, np.ndarray, tuple[np.ndarray, np.ndarray]]:
+        """(height, slope, gradient) of the ground under a hoof whose sole centre is at world
+        (wx, wy) facing `heading` (rad): the height under the centre, the slope along the
+        heading (rad, toe up positive: the stance sole lies on it) and the gradient (dz/dx,
+        dz/dy) against which the sole's lowest corner is kept out of the ground (part 2);
+        central differences over half the sole's length. Flat ground: zeros."""
+        zero = np.zeros(np.shape(wx))
+        if isinstance(self.ground, FlatGround):
+            return zero, zero, (zero, zero)
+        e = 0.5 * (chain.sole_x[1] - chain.sole_x[0])
+        g = self.ground.height
+        sx = (g(wx + e, wy) - g(wx - e, wy)) / (2.0 * e)
+        sy = (g(wx, wy + e) - g(wx, wy - e)) / (2.0 * e)
+        along = sx * np.cos(heading) + sy * np.sin(heading)
+        return g(wx, wy), np.arctan(along), (sx, sy)
+
     def _lean(self, frames) -> np.ndarray:  # type: ignore[no-untyped-def]
         """The lean into the turn (rad, roll convention) at the frames."""
         _, _, _, kbar = self.kgts.path.trunk_frame(frames.root_x, self.x_fore, self.x_hind)
@@ -486,9 +513,10 @@ class Planter:
         ev = kg.limb_cycles(frames.sigma)
         trunk_c = kg.trunk_curves(frames.sigma)
         tuck = np.radians(trunk_c["tuck"])
-        ground = self._ground(frames.root_x, np.zeros(n))
         d = np.zeros((n, 4))
         for k, chain in enumerate(self.chains):
+            gx, gy = self.ground_points[k]
+            ground = self._ground(frames.root_x + gx, np.full(n, gy))
             c = ev[chain.limb]
             now = self._sole_height_at_rest(chain, self._limb_q(chain.limb, frames.angles), tuck)
             lift = self._sole_height_at_rest(chain, self._limb_q(
@@ -629,7 +657,9 @@ class Planter:
         root, _, _, _, tuck = self.trunk(at)
         angles = kg.limb_angles_at(chain.limb, start, now)
         px, py, _ = self._world_sole(chain, root, self._limb_q(chain.limb, angles), tuck)
-        return np.stack([px, py, self._ground(px, py)], axis=1)
+        wx, wy = kg.path.bend(px, py)
+        _, _, heading, _ = kg.path.trunk_frame(at.root_x, self.x_fore, self.x_hind)
+        return np.stack([px, py, self.stand(chain, wx, wy, heading)[0]], axis=1)
 
     def _world_sole(self, chain: LimbChain, root: np.ndarray, qc: np.ndarray,
                     tuck: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -664,13 +694,17 @@ class Planter:
         tx = px + (kx - px) * s_lo
         ty = py + (ky - py) * s_lo
         tz = pz + (kz - pz) * s_lo
-        g = self._ground(tx, ty)
+        # where a hoof standing under the target would be, and its sole's tilt (`stand`)
+        wx, wy = self.kgts.path.bend(tx, ty)
+        R = out.root[:, :3, :3]
+        g, slope, (sx, sy) = self.stand(chain, wx, wy, np.arctan2(R[:, 1, 0], R[:, 0, 0]))
         tz = tz + (g - tz) * s_td
-        # target sole angle (world): flat in stance, the kinematic angle in mid-swing
+        # target sole angle (world): on the ground's slope in stance, the kinematic angle
+        # in mid-swing
         bx, bz, ba = self._root_in_thoracic(chain, tuck)
         _, a_kin, _ = chain_points(chain, (bx, bz, ba), qc)
         pitch = np.arctan2(track_root[:, 2, 0], track_root[:, 0, 0])
-        aim = (a_kin + pitch) * s_lo * (1.0 - s_td)
+        aim = slope + (a_kin + pitch - slope) * s_lo * (1.0 - s_td)
         # the sole's lowest corner stays on or above the ground (reach_limb raises the
         # target by what it lacks: `need` is the floor's height above the target centre)
         floor = st.clearance * ease_out((sigma - c["lift"]) / st.lift) * ease_out(
@@ -678,12 +712,14 @@ class Planter:
         need = g + floor - tz
         # the target on the path, in the trunk's frame (its x-z plane: the limb's sagittal
         # plane; off it, the limb abducts)
-        wx, wy = self.kgts.path.bend(tx, ty)
-        R = out.root[:, :3, :3]
         rel = np.stack([wx, wy, tz], axis=1) - out.root[:, :3, 3]
         local = np.einsum("nji,nj->ni", R, rel)
+        # the ground's upward normal (unnormalised: a corner's height above the sloping
+        # ground is its offset dotted with it) in the trunk's frame
+        ground_up = tuple(R[:, 2, i] - sx * R[:, 0, i] - sy * R[:, 1, i] for i in range(3))
         qs, abd = reach_limb(chain, (bx, bz, ba), qc, (local[:, 0], local[:, 1], local[:, 2]),
-                             aim - pitch, st, (R[:, 2, 0], R[:, 2, 1], R[:, 2, 2]), need)
+                             aim - pitch, st, (R[:, 2, 0], R[:, 2, 1], R[:, 2, 2]), need,
+                             ground_up)
         for b, dof in enumerate(chain.dofs):
             if dof is not None:
                 out.q[:, dof] = qs[:, b]
@@ -691,7 +727,8 @@ class Planter:
             out.q[:, chain.abd[1]] = abd
 
 
-def planted_records(frames, planted: PlantedFrames, skeleton: Skeleton) -> list[dict]:
+def planted_records(frames, planted: PlantedFrames, skeleton: Skeleton,
+                    ground: Ground | None = None) -> list[dict]:
     """Trace lines: each KGTS frame record (`Frames.record`) with the planted pose: root
     [x, y, z], pitch, roll, lumbosacral, heading (degrees), heave (m), the path's curvature
     under the trunk, the steering command and the curvature it asks for (1/m; kgts/path.py),
@@ -699,7 +736,7 @@ def planted_records(frames, planted: PlantedFrames, skeleton: Skeleton) -> list[
     [x, y, z]} and hoof_heights {limb: lowest sole point above the ground}, the joint offsets
     q (radians, `Skeleton.dof_names()` order)."""
     world = Kinematics(skeleton).forward(planted.q, planted.root).matrices()
-    centres, heights = hoof_points(skeleton, world)
+    centres, heights = hoof_points(skeleton, world, ground)
     out = []
     for i in range(len(frames)):
         rec = frames.record(i)

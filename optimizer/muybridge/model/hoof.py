@@ -5,6 +5,8 @@ planting runtime and the exports alike."""
 
 from __future__ import annotations
 
+from typing import Protocol
+
 import numpy as np
 
 from ..errors import MuybridgeError
@@ -13,6 +15,12 @@ from .skeleton import LIMBS, Box, Skeleton
 
 class HoofError(MuybridgeError):
     """A model whose hoof carries no box."""
+
+
+class Ground(Protocol):
+    """The ground a hoof stands on: its height (m) under world points (x, y)."""
+
+    def height(self, x: np.ndarray, y: np.ndarray) -> np.ndarray: ...
 
 
 def sole_corners(skeleton: Skeleton, limb: str) -> np.ndarray:
@@ -26,10 +34,12 @@ def sole_corners(skeleton: Skeleton, limb: str) -> np.ndarray:
                      for dx in (-1, 1) for dy in (-1, 1)])
 
 
-def hoof_points(skeleton: Skeleton, world: np.ndarray, ground: float = 0.0
+def hoof_points(skeleton: Skeleton, world: np.ndarray, ground: Ground | None = None
                 ) -> tuple[np.ndarray, np.ndarray]:
-    """(sole centres (n, 4, 3), heights of the lowest sole corner (n, 4)) from bone world
-    transforms (n, n_bones, 4, 4)."""
+    """(sole centres (n, 4, 3), heights of the lowest sole corner above the ground (n, 4))
+    from bone world transforms (n, n_bones, 4, 4). `ground`: anything with `height(x, y)`
+    (kgts/terrain.py), the plane z = 0 if None; each corner counts against the ground under
+    it."""
     n = world.shape[0]
     centres = np.zeros((n, 4, 3))
     heights = np.zeros((n, 4))
@@ -38,7 +48,9 @@ def hoof_points(skeleton: Skeleton, world: np.ndarray, ground: float = 0.0
         corners = sole_corners(skeleton, limb)
         pts = np.einsum("nij,cj->nci", T[:, :3, :3], corners) + T[:, None, :3, 3]
         centres[:, k] = pts.mean(axis=1)
-        heights[:, k] = pts[..., 2].min(axis=1) - ground
+        z = pts[..., 2] if ground is None else pts[..., 2] - ground.height(pts[..., 0],
+                                                                           pts[..., 1])
+        heights[:, k] = z.min(axis=1)
     return centres, heights
 
 

@@ -26,6 +26,7 @@ pub mod plan;
 pub mod planting;
 pub mod pose;
 pub mod runtime;
+pub mod terrain;
 pub mod transition;
 
 pub use error::LoadError;

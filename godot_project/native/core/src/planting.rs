@@ -13,6 +13,7 @@ use crate::kgts::{Frame, Kgts};
 use crate::library::{Geometry, PlantSettings, Skeleton, LIMBS};
 use crate::path::lean;
 use crate::pose::{sin_cos, Mat3, Vec3};
+use crate::terrain::Ground;
 
 /// Cost of changing a joint's angle by the role of the bone it moves (`ROLE_COST`).
 fn role_cost(role: &str) -> f64 {
@@ -206,7 +207,7 @@ const ABD_PASSES: usize = 3;
 /// The largest abduction either way (rad; `ABD_LIMIT`).
 const ABD_LIMIT: f64 = 30.0 * std::f64::consts::PI / 180.0;
 
-/// How far (world z) the sole's lowest corner lies below its centre (`_sole_drop`).
+/// How far the sole's lowest corner lies below its centre, along `up` (`_sole_drop`).
 fn sole_drop(c: &LimbChain, a: f64, theta: f64, angle: f64, up: Vec3) -> f64 {
     let d = angle - a;
     let (sd, cd) = d.sin_cos();
@@ -221,7 +222,8 @@ fn sole_drop(c: &LimbChain, a: f64, theta: f64, angle: f64, up: Vec3) -> f64 {
 
 /// `_abduct`: (abduction angle, the in-plane target, the target's distance from its joint)
 /// for the sole centre at `target` (trunk frame), raised
-/// by max(0, need + drop) along `up`; `joints`: the chain's joints at `q`.
+/// by max(0, need + drop) along `up` (the drop measured along `ground_up`); `joints`: the
+/// chain's joints at `q`.
 #[allow(clippy::too_many_arguments)]
 fn abduct(
     c: &LimbChain,
@@ -232,6 +234,7 @@ fn abduct(
     angle: f64,
     up: Vec3,
     need: f64,
+    ground_up: Vec3,
 ) -> (f64, (f64, f64), f64) {
     let (m, a) = match c.abd {
         None => (0, 0.0),
@@ -249,7 +252,7 @@ fn abduct(
     let mut theta = 0.0;
     let (mut along, mut across, mut lat) = (0.0, 0.0, 0.0);
     for _ in 0..2 {
-        let lift = (need + sole_drop(c, a, theta, angle, up)).max(0.0);
+        let lift = (need + sole_drop(c, a, theta, angle, ground_up)).max(0.0);
         let (tx, ty, tz) = (
             target[0] + lift * up[0],
             target[1] + lift * up[1],
@@ -282,13 +285,14 @@ fn reach_limb(
     target: Vec3,
     angle: f64,
     st: &PlantSettings,
-    up: Vec3,
+    (up, ground_up): (Vec3, Vec3),
     need: f64,
     mut joints: [(f64, f64); 8],
     mut end: (f64, (f64, f64)),
 ) -> f64 {
     let n = c.rest.len();
-    let (mut theta, mut plane, arm) = abduct(c, base, q, &joints[..n], target, angle, up, need);
+    let (mut theta, mut plane, arm) =
+        abduct(c, base, q, &joints[..n], target, angle, up, need, ground_up);
     let Some((_, _, sign)) = c.abd else {
         solve_limb(c, base, q, plane, angle, st, joints, end);
         return theta;
@@ -299,7 +303,8 @@ fn reach_limb(
             break;
         }
         end = chain_points(c, base, q, &mut joints[..n]);
-        let (theta2, plane2, _) = abduct(c, base, q, &joints[..n], target, angle, up, need);
+        let (theta2, plane2, _) =
+            abduct(c, base, q, &joints[..n], target, angle, up, need, ground_up);
         if arm * (theta2 - theta).abs() <= ABD_TOLERANCE {
             break;
         }
@@ -372,6 +377,11 @@ pub struct Planter {
     length: [f64; 4],
     n_dof: usize,
     cache: [Option<Cycle>; 4],
+    /// what the hooves stand on (flat unless `set_ground`)
+    ground: Ground,
+    /// where each limb's share of the trunk's height reads the ground: under its first
+    /// joint at rest (thoracic frame x, y), so the trunk follows a slope
+    ground_points: [(f64, f64); 4],
 }
 
 impl Planter {
@@ -451,6 +461,8 @@ impl Planter {
             length: [0.0; 4],
             n_dof: sk.dof_order.len(),
             cache: [None; 4],
+            ground: Ground::Flat,
+            ground_points: [(0.0, 0.0); 4],
         };
         for c in chains.iter_mut() {
             c.slots = c
@@ -474,6 +486,9 @@ impl Planter {
         p.x_fore = (r[0] + r[1]) / 2.0;
         p.x_hind = (r[2] + r[3]) / 2.0;
         for k in 0..4 {
+            p.ground_points[k] = (r[k], p.chains[k].root[1]);
+        }
+        for k in 0..4 {
             p.length[k] = p.chains[k]
                 .anchors
                 .iter()
@@ -481,6 +496,45 @@ impl Planter {
                 .sum();
         }
         p
+    }
+
+    /// The ground the hooves stand on from now on (the plants cached so far are dropped).
+    pub fn set_ground(&mut self, ground: Ground) {
+        self.ground = ground;
+        self.forget();
+    }
+
+    /// Drops the cached plants (a new run: its cycles may repeat an old run's stages).
+    pub fn forget(&mut self) {
+        self.cache = [None; 4];
+    }
+
+    pub fn ground(&self) -> &Ground {
+        &self.ground
+    }
+
+    /// The ground's height under track point (x, y), queried where the path lays it.
+    #[inline]
+    fn ground_at(&self, kg: &Kgts, x: f64, y: f64) -> f64 {
+        if self.ground.is_flat() {
+            return 0.0;
+        }
+        let (wx, wy) = kg.path().bend(x, y);
+        self.ground.height(wx, wy)
+    }
+
+    /// (height, slope, gradient) of the ground under limb k's sole centre at world (x, y)
+    /// facing `heading` (`Planter.stand`): zeros on flat ground.
+    fn stand(&self, k: usize, x: f64, y: f64, heading: f64) -> (f64, f64, (f64, f64)) {
+        let Ground::Terrain(t) = &self.ground else {
+            return (0.0, 0.0, (0.0, 0.0));
+        };
+        let c = &self.chains[k];
+        let e = 0.5 * (c.sole_x.1 - c.sole_x.0);
+        let sx = (t.height(x + e, y) - t.height(x - e, y)) / (2.0 * e);
+        let sy = (t.height(x, y + e) - t.height(x, y - e)) / (2.0 * e);
+        let along = sx * heading.cos() + sy * heading.sin();
+        (t.height(x, y), along.atan(), (sx, sy))
     }
 
     /// (x, z, angle) of chain k's first joint and its segment's turn, thoracic frame.
@@ -528,6 +582,7 @@ impl Planter {
         &self,
         kg: &Kgts,
         sigma: f64,
+        root_x: f64,
         angles: &[f64; 21],
         tc: [f64; 4],
         cached: bool,
@@ -556,7 +611,8 @@ impl Planter {
                     None => self.sole_height_at_rest(k, angles, tuck),
                 }
             };
-            *dk = 0.0 - h; // flat ground
+            let (gx, gy) = self.ground_points[k];
+            *dk = self.ground_at(kg, root_x + gx, gy) - h;
         }
         let up = self.flight(kg, sigma);
         ((d[0] + d[1]) / 2.0 + up, (d[2] + d[3]) / 2.0 + up, tc)
@@ -626,7 +682,7 @@ impl Planter {
         root_x: f64,
         lean: f64,
     ) -> (Mat3, Vec3, f64, f64, f64, f64) {
-        let (fore, hind, tc) = self.offsets(kg, sigma, angles, kg.trunk_at(sigma), false, None);
+        let (fore, hind, tc) = self.offsets(kg, sigma, root_x, angles, kg.trunk_at(sigma), false, None);
         self.trunk_from(fore, hind, &tc, root_x, lean)
     }
 
@@ -727,7 +783,12 @@ impl Planter {
         let n = self.chains[k].rest.len();
         self.limb_q(k, &own, &mut q[..n]);
         let w = self.world_sole(k, &r, p, &q[..n], tuck);
-        [w[0], w[1], 0.0]
+        if self.ground.is_flat() {
+            return [w[0], w[1], 0.0];
+        }
+        let (wx, wy) = kg.path().bend(w[0], w[1]);
+        let heading = kg.path().trunk_frame(x, self.x_fore, self.x_hind).2;
+        [w[0], w[1], self.stand(k, wx, wy, heading).0]
     }
 
     /// The planted pose at the KGTS's frame `f` (its current one): `q` (joint offsets from
@@ -787,7 +848,7 @@ impl Planter {
             kin[k].1 = chain_points(&self.chains[k], base, &qcs[k][..n], &mut kin[k].0[..n]);
             sole_z[k] = kin[k].1 .1 .1;
         }
-        let (fore, hind, tc) = self.offsets(kg, sigma, angles, tc, true, Some(&sole_z));
+        let (fore, hind, tc) = self.offsets(kg, sigma, root_x, angles, tc, true, Some(&sole_z));
         let path = kg.path();
         let lean = self.lean_at(kg, root_x, velocity);
         let free = self.trunk_from(fore, hind, &tc, root_x, lean);
@@ -859,10 +920,12 @@ impl Planter {
             let tx = plant[0] + (kx - plant[0]) * s_lo;
             let ty = plant[1] + (ky - plant[1]) * s_lo;
             let mut tz = plant[2] + (kin[2] - plant[2]) * s_lo;
-            let g = 0.0;
+            // where a hoof standing under the target would be, and its sole's tilt
+            let (wx, wy) = path.bend(tx, ty);
+            let (g, slope, (sx, sy)) = self.stand(k, wx, wy, wr[1][0].atan2(wr[0][0]));
             tz += (g - tz) * s_td;
             let pitch_w = r[2][0].atan2(r[0][0]);
-            let aim = (a_kin + pitch_w) * s_lo * (1.0 - s_td);
+            let aim = slope + (a_kin + pitch_w - slope) * s_lo * (1.0 - s_td);
             let c = &self.chains[k];
             // the sole's lowest corner stays on or above the ground (`need`: the floor's
             // height above the target centre; reach_limb raises the target by what it lacks)
@@ -871,12 +934,17 @@ impl Planter {
                 * ease_out((end - sigma) / st.lift); // 0 in stance
             let need = g + floor - tz;
             // the target on the path, in the trunk's frame: R^T (target - p)
-            let (wx, wy) = path.bend(tx, ty);
             let rel = [wx - wp[0], wy - wp[1], tz - wp[2]];
             let local = [
                 wr[0][0] * rel[0] + wr[1][0] * rel[1] + wr[2][0] * rel[2],
                 wr[0][1] * rel[0] + wr[1][1] * rel[1] + wr[2][1] * rel[2],
                 wr[0][2] * rel[0] + wr[1][2] * rel[1] + wr[2][2] * rel[2],
+            ];
+            // the ground's upward normal (unnormalised) in the trunk's frame
+            let ground_up = [
+                wr[2][0] - sx * wr[0][0] - sy * wr[1][0],
+                wr[2][1] - sx * wr[0][1] - sy * wr[1][1],
+                wr[2][2] - sx * wr[0][2] - sy * wr[1][2],
             ];
             let mut qs = qc;
             let abd = reach_limb(
@@ -886,7 +954,7 @@ impl Planter {
                 local,
                 aim - pitch_w,
                 st,
-                wr[2],
+                (wr[2], ground_up),
                 need,
                 joints,
                 first,

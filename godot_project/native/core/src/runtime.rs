@@ -12,6 +12,7 @@ use crate::library::{AutoCheck, Library, Mode, Settings, StrideRule};
 use crate::plan::Plan;
 use crate::planting::{Planted, Planter};
 use crate::pose::{mat_to_quat, quat_to_godot, to_godot, Quat, Rig, Vec3};
+use crate::terrain::Ground;
 
 pub struct Runtime {
     lib: Arc<Library>,
@@ -142,6 +143,7 @@ impl Runtime {
     fn begin(&mut self, mut k: Kgts) {
         k.set_exact(self.exact);
         self.kgts = Some(k);
+        self.planter.forget();
         self.refresh();
     }
 
@@ -188,6 +190,17 @@ impl Runtime {
                     .pose(k, f, &self.settings.planting, &mut self.q),
             );
         }
+    }
+
+    /// What the hooves stand on from now on (flat by default): the current frame is posed
+    /// on it at once.
+    pub fn set_ground(&mut self, ground: Ground) {
+        self.planter.set_ground(ground);
+        self.refresh();
+    }
+
+    pub fn ground(&self) -> &Ground {
+        self.planter.ground()
     }
 
     /// The planted trunk and plants of the current frame (None before a start).

@@ -14,6 +14,7 @@ use muybridge_core::library::{Library, Settings, LIMBS, SLOTS};
 use muybridge_core::plan::Plan;
 use muybridge_core::planting::Planter;
 use muybridge_core::pose::Rig;
+use muybridge_core::terrain::{Ground, Terrain};
 use muybridge_core::transition::{transition_curves, transition_stages};
 use serde_json::{json, Value};
 
@@ -321,10 +322,11 @@ fn sample_times(v: &Vector) -> Vec<f64> {
 }
 
 /// Frames at `times`, each with its planted pose (vectors README "planted").
-fn sample(k: &mut Kgts, times: &[f64]) -> Vec<Value> {
+fn sample(k: &mut Kgts, times: &[f64], ground: Ground) -> Vec<Value> {
     let lib = k.library().clone();
     let rig = Rig::new(&lib.skeleton);
     let mut planter = Planter::new(&lib.skeleton);
+    planter.set_ground(ground);
     times
         .iter()
         .map(|&t| {
@@ -351,7 +353,7 @@ fn replay_plan(v: &Vector) {
         let mut k =
             Kgts::with_plan(lib.clone(), lib.settings.clone(), plan.clone(), new_cache()).unwrap();
         k.set_exact(exact);
-        let frames = sample(&mut k, &times);
+        let frames = sample(&mut k, &times, Ground::Flat);
         // run on to the plan's end
         let mut t = k.time();
         while k.plan_progress().unwrap().1.is_none() {
@@ -391,6 +393,16 @@ fn replay_events(v: &Vector) {
         .unwrap_or_else(|e| panic!("{}: input.settings: {e}", v.name));
     let froude = input["froude"].as_f64().unwrap();
     let times = sample_times(v);
+    // the open-ground vector names its terrain (tests/vectors/inputs/)
+    let ground = match input.get("terrain") {
+        Some(name) => {
+            let path = vectors_dir().join(name.as_str().unwrap());
+            Ground::Terrain(Arc::new(
+                Terrain::load(&path).unwrap_or_else(|e| panic!("{e}")),
+            ))
+        }
+        None => Ground::Flat,
+    };
     for exact in [false, true] {
         let mut k = Kgts::new(lib.clone(), settings.clone(), froude, None, new_cache()).unwrap();
         k.set_exact(exact);
@@ -413,7 +425,7 @@ fn replay_events(v: &Vector) {
             })
             .unwrap();
         }
-        let frames = sample(&mut k, &times);
+        let frames = sample(&mut k, &times, ground.clone());
         let actual = json!({
             "changes": k.changes().iter().map(|c| c.to_json(lib)).collect::<Vec<_>>(),
             "frames": frames,
@@ -465,5 +477,9 @@ fn every_vector_file_is_replayed() {
         ["curves", "events", "plan", "tables", "transition_curves"],
         "{kinds:?}"
     );
-    assert!(kinds.len() >= 7, "{kinds:?}");
+    assert!(kinds.len() >= 8, "{kinds:?}");
+    assert!(
+        kinds.iter().any(|(n, _, _)| n == "kgts-terrain.json"),
+        "the open-ground vector is replayed: {kinds:?}"
+    );
 }

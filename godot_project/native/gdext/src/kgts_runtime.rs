@@ -10,16 +10,26 @@ use serde_json::Value;
 use crate::convert::{floats, fs_path, json_to_variant, quat, strings, vec3};
 use crate::last_error::{LastError, EMPTY_LIBRARY, NO_LIBRARY};
 use crate::library::KgtsLibrary;
+use crate::terrain::KgtsTerrain;
+use muybridge_core::terrain::Ground;
 
 #[derive(GodotClass)]
 #[class(base = RefCounted, init, tool)]
 pub struct KgtsRuntime {
     rt: Option<Runtime>,
     library: Option<Gd<KgtsLibrary>>,
+    ground: Ground,
     errors: LastError,
 }
 
 impl KgtsRuntime {
+    /// A runtime on `lib` standing on this object's ground.
+    fn new_runtime(&self, lib: std::sync::Arc<muybridge_core::library::Library>) -> Runtime {
+        let mut rt = Runtime::new(lib);
+        rt.set_ground(self.ground.clone());
+        rt
+    }
+
     fn result(&mut self, r: Result<(), String>) -> bool {
         self.errors.record(r)
     }
@@ -79,7 +89,7 @@ impl KgtsRuntime {
         match KgtsLibrary::load_path(&path) {
             Ok(lib) => {
                 self.library = Some(KgtsLibrary::wrap(lib.clone(), path));
-                self.rt = Some(Runtime::new(lib));
+                self.rt = Some(self.new_runtime(lib));
                 self.result(Ok(()))
             }
             Err(e) => self.result(Err(e)),
@@ -92,7 +102,7 @@ impl KgtsRuntime {
         match inner {
             Some(lib) => {
                 self.library = library;
-                self.rt = Some(Runtime::new(lib));
+                self.rt = Some(self.new_runtime(lib));
                 self.result(Ok(()))
             }
             None => self.result(Err(EMPTY_LIBRARY.into())),
@@ -107,6 +117,24 @@ impl KgtsRuntime {
     #[func]
     fn last_error(&self) -> GString {
         self.errors.get()
+    }
+
+    /// The ground the hooves plant on from now on: a loaded `KgtsTerrain`, or null for the
+    /// flat ground (a library set later keeps it).
+    #[func]
+    fn set_terrain(&mut self, terrain: Option<Gd<KgtsTerrain>>) -> bool {
+        let ground = match terrain {
+            None => Ground::Flat,
+            Some(t) => match t.bind().inner.clone() {
+                Some(inner) => Ground::Terrain(inner),
+                None => return self.result(Err("the KgtsTerrain has no terrain loaded".into())),
+            },
+        };
+        self.ground = ground.clone();
+        self.with(|rt| {
+            rt.set_ground(ground);
+            Ok(())
+        })
     }
 
     #[func]

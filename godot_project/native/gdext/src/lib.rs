@@ -10,6 +10,7 @@ mod kgts_runtime;
 mod last_error;
 mod library;
 mod runtime;
+mod terrain;
 
 struct MuybridgeExtension;
 
