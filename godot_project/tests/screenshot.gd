@@ -2,7 +2,7 @@
 ## and, for the game scene, when it shows an error or the horse is not in the picture.
 ##   xvfb-run godot4 --rendering-driver opengl3 --path godot_project -s res://tests/screenshot.gd \
 ##       -- --out FILE.png [--scene res://scenes/main.tscn] [--frames 10] [--froude 2.0]
-##       [--seconds 4.0]
+##       [--seconds 4.0] [--terrain res://data/hills.terrain.json]
 ## The game runs at a fixed 1/60 s step for --seconds of KGTS time at --froude (a trot by
 ## default) before the shot. (Not under --headless: that renders nothing.) Exit 0: saved and
 ## fine; 1: blank, an error on screen, or no horse in view; 2: usage or load failure.
@@ -40,6 +40,7 @@ func _run() -> void:
 		o.froude = float(_option(args, "--froude", "2.0"))
 		o.fixed_step = true
 		o.midi_devices = false
+		o.terrain = _option(args, "--terrain", "")
 		scene.options = o
 	root.add_child(scene)
 	current_scene = scene

@@ -155,9 +155,10 @@ def write_terrain(terrain: Terrain, path: str | Path) -> Path:
 
 
 def hills(seed: int = 1, size: float = 128.0, cell: float = 1.0, grade: float = 0.12,
-          waves: int = 4, flat_start: float = 8.0) -> Terrain:
+          waves: int = 4, flat_start: float = 6.0) -> Terrain:
     """Gentle periodic hills: `waves` cosines whose wave numbers fit the square `size` whole
-    (so it tiles), amplitudes scaled so the steepest possible grade is `grade` (the sum of
+    (so it tiles), amplitudes falling with the wave number (long swells, few ripples) and
+    scaled so the steepest possible grade is `grade` (the sum of
     amplitude x wave number bounds the slope), heights to 0.1 mm. The ground within
     `flat_start` m of the origin is eased to 0 (the horse starts on the level). Seeded."""
     rng = np.random.default_rng(seed)
@@ -171,13 +172,15 @@ def hills(seed: int = 1, size: float = 128.0, cell: float = 1.0, grade: float = 
         if m == 0 and k == 0:
             m = 1
         kv = 2.0 * math.pi * math.hypot(m, k) / size
-        a = rng.uniform(0.4, 1.0)
+        a = rng.uniform(0.4, 1.0) / math.hypot(m, k)  # long waves higher: hills, not ripples
         z += a * np.cos(2.0 * math.pi * (m * X + k * Y) / size + rng.uniform(0, 2 * math.pi))
         slope += a * kv
     z *= grade / slope
-    # ease to 0 near the origin (periodic distance), keeping the tiling exact
+    # level at the origin: the whole ground shifted so it is 0 there, then eased to 0 within
+    # `flat_start` over a ring twice as wide (periodic distance, keeping the tiling exact)
+    z -= z[0, 0]
     d = np.hypot(np.minimum(X, size - X), np.minimum(Y, size - Y))
-    s = np.clip(d / flat_start - 1.0, 0.0, 1.0)
+    s = np.clip((d / flat_start - 1.0) / 2.0, 0.0, 1.0)
     z *= s * s * (3.0 - 2.0 * s)
     z = np.round(z, 4) + 0.0  # + 0.0: no negative zeros in the file
     z[-1, :], z[:, -1] = z[0, :], z[:, 0]
