@@ -48,7 +48,8 @@ cat > "$proj/addon_test.gd" <<'GD'
 extends SceneTree
 # Run with --fixed-fps 60: every frame is 1/60 s of the horses' clocks (their own _process).
 # 1. the README scene for 4 s: a trotting horse at the library's trot speed, signals, a
-#    skinned body; 2. a plan through KgtsHorse.play_plan: walk then trot, to its end.
+#    skinned body; 2. a plan through KgtsHorse.play_plan: walk then trot, to its end, on the
+#    addon's hills (every footfall on the terrain).
 var scene: Node3D
 var frames := 0
 var gaits := []
@@ -56,6 +57,7 @@ var footfalls := 0
 var phase := 1
 var planned: KgtsHorse
 var plan_gaits := []
+var plan_footfalls := []
 
 func _initialize() -> void:
 	scene = Node3D.new()
@@ -90,8 +92,10 @@ func _process(_delta: float) -> bool:
 			return _fail("the horse shows %d skinned meshes" % skins.size())
 		print("addon_test: README scene: gaits %s, %d footfalls, %.1f m" % [gaits, footfalls, h.distance()])
 		planned = KgtsHorse.new()
+		planned.terrain = "res://addons/muybridge/data/hills.terrain.json"
 		root.add_child(planned)
 		planned.gait_changed.connect(func(g): plan_gaits.append(g))
+		planned.footfall.connect(func(_l, p): plan_footfalls.append(p))
 		if not planned.play_plan("res://plan.toml"):
 			return _fail("play_plan: " + planned.error)
 		phase = 2
@@ -99,7 +103,16 @@ func _process(_delta: float) -> bool:
 	if planned.is_plan_finished():
 		if not (plan_gaits.has("walk") and plan_gaits.has("trot")):
 			return _fail("the plan showed gaits %s" % [plan_gaits])
-		print("addon_test: plan: gaits %s, %.1f m, ok" % [plan_gaits, planned.distance()])
+		var off := 0.0
+		var climb := Vector2(INF, -INF)
+		for p in plan_footfalls:
+			off = maxf(off, absf(p.y - planned.ground_height(p)))
+			climb = Vector2(minf(climb.x, p.y), maxf(climb.y, p.y))
+		if plan_footfalls.size() < 8 or off > 0.005 or climb.y - climb.x < 0.05:
+			return _fail("%d footfalls on the hills, %.4f m off the ground, over %.3f m of height" % [
+				plan_footfalls.size(), off, climb.y - climb.x])
+		print("addon_test: plan: gaits %s, %.1f m on the hills (%d footfalls within %.1f mm of them), ok" % [
+			plan_gaits, planned.distance(), plan_footfalls.size(), 1000.0 * off])
 		quit(0)
 		return true
 	if frames > 60 * 60:

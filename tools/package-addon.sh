@@ -21,5 +21,6 @@ for slot in debug release; do
 done
 sed -e 's|res://bin/|res://addons/muybridge/bin/|g' -e '/^; The Rust runtime/,/^; the debug entry/d' \
     "$game/bin/muybridge.gdextension" > "$out/muybridge.gdextension"
-cp "$game/data/horse.gaits.json" "$game/data/horse_body.glb" "$game/data/horse_body.glb.import" "$out/data/"
+cp "$game/data/horse.gaits.json" "$game/data/horse_body.glb" "$game/data/horse_body.glb.import" \
+    "$game/data/hills.terrain.json" "$out/data/"
 echo "$out"

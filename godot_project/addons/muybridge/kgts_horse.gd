@@ -18,6 +18,10 @@ const HorseRig := preload("res://addons/muybridge/horse_rig.gd")
 @export_file("*.json") var library := "res://addons/muybridge/data/horse.gaits.json"
 ## the skinned body (`muybridge export gltf`); empty: the capsule horse
 @export_file("*.glb") var body := "res://addons/muybridge/data/horse_body.glb"
+## the ground the hooves plant on: a terrain heightmap (`muybridge terrain`; heights in this
+## node's frame, x along its -Z); empty: the flat ground y = 0. Draw the same surface with
+## `terrain_mesh()`
+@export_file("*.json") var terrain := ""
 ## speed as a Froude number v^2 / (g h): the KGTS picks the gait (automatic mode)
 @export_range(0.1, 4.5, 0.05) var froude := 2.0:
 	set(value):
@@ -50,6 +54,7 @@ signal footfall(limb: String, position: Vector3)
 signal failed(message: String)
 
 var _runtime: Object
+var _terrain: Object  # KgtsTerrain, when `terrain` is set
 var _rig: Node3D
 var _planned := false
 var _gait := ""
@@ -66,6 +71,12 @@ func _ready() -> void:
 		_fail(str(lib.last_error()))
 		return
 	_runtime = ClassDB.instantiate("KgtsRuntime")
+	if terrain != "":
+		_terrain = ClassDB.instantiate("KgtsTerrain")
+		if not _terrain.load(ProjectSettings.globalize_path(terrain)):
+			_fail(str(_terrain.last_error()))
+			return
+		_runtime.set_terrain(_terrain)
 	if not (_runtime.set_library(lib) and _runtime.set_mode(mode) and _runtime.start(froude)
 			and (steer == 0.0 or _runtime.set_steer(steer))):
 		_fail(str(_runtime.last_error()))
@@ -76,6 +87,23 @@ func _ready() -> void:
 	add_child(_rig, false, Node.INTERNAL_MODE_FRONT)
 	_rig.build(lib.get_bones())
 	_pose()
+
+
+## The terrain's surface as a mesh in this node's frame (exactly what the hooves plant on), or
+## null without a terrain. A periodic terrain repeats every `terrain_tile_step()` (X, Z).
+func terrain_mesh() -> ArrayMesh:
+	return _terrain.build_mesh() if _terrain != null else null
+
+
+func terrain_tile_step() -> Vector2:
+	return _terrain.get_tile_step() if _terrain != null else Vector2.ZERO
+
+
+## The ground's height (global Y) under a global point: the terrain's, or this node's y = 0.
+func ground_height(global_point: Vector3) -> float:
+	var local := to_local(global_point)
+	local.y = _terrain.height_at(local) if _terrain != null else 0.0
+	return to_global(local).y
 
 
 ## Play a plan file (Table 10.2 format); false (and `failed`) if it cannot be read.
