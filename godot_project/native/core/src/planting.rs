@@ -485,8 +485,8 @@ impl Planter {
         let r: Vec<f64> = (0..4).map(|k| p.root_in_thoracic(k, 0.0).0).collect();
         p.x_fore = (r[0] + r[1]) / 2.0;
         p.x_hind = (r[2] + r[3]) / 2.0;
-        for k in 0..4 {
-            p.ground_points[k] = (r[k], p.chains[k].root[1]);
+        for (k, gp) in p.ground_points.iter_mut().enumerate() {
+            *gp = (r[k], p.chains[k].root[1]);
         }
         for k in 0..4 {
             p.length[k] = p.chains[k]
@@ -578,6 +578,7 @@ impl Planter {
     /// angles `angles` there, and the gait's trunk curves `tc` [heave, pitch, roll, tuck];
     /// `sole_z`: the limbs' kinematic sole heights there (in their trunk segments' frames),
     /// where the caller has them.
+    #[allow(clippy::too_many_arguments)]
     fn offsets(
         &self,
         kg: &Kgts,
@@ -682,7 +683,8 @@ impl Planter {
         root_x: f64,
         lean: f64,
     ) -> (Mat3, Vec3, f64, f64, f64, f64) {
-        let (fore, hind, tc) = self.offsets(kg, sigma, root_x, angles, kg.trunk_at(sigma), false, None);
+        let (fore, hind, tc) =
+            self.offsets(kg, sigma, root_x, angles, kg.trunk_at(sigma), false, None);
         self.trunk_from(fore, hind, &tc, root_x, lean)
     }
 

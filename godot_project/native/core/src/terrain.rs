@@ -79,7 +79,15 @@ impl Terrain {
 
 fn read_terrain(root: &Node) -> DocResult<Terrain> {
     root.object(
-        &["format", "format_version", "origin", "cell", "columns", "rows", "heights"],
+        &[
+            "format",
+            "format_version",
+            "origin",
+            "cell",
+            "columns",
+            "rows",
+            "heights",
+        ],
         &["periodic"],
     )?;
     let format = root.at("format")?;

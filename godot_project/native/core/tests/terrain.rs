@@ -57,7 +57,9 @@ fn bad_terrains_are_refused_in_one_line() {
         ("{\"format\": ".to_string(), "invalid JSON"),
     ];
     for (text, want) in cases {
-        let e = Terrain::from_json_str(&text, "hills.terrain.json").unwrap_err().to_string();
+        let e = Terrain::from_json_str(&text, "hills.terrain.json")
+            .unwrap_err()
+            .to_string();
         assert!(e.starts_with("hills.terrain.json"), "{e}");
         assert!(!e.contains('\n'), "{e}");
         assert!(e.contains(want), "{want:?} not in {e}");

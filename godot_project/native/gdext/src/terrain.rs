@@ -57,9 +57,9 @@ impl KgtsTerrain {
     #[func]
     fn height_at(&self, position: Vector3) -> f64 {
         // Godot (X, Y, Z) = model (-y, z, -x)
-        self.inner.as_ref().map_or(0.0, |t| {
-            t.height(-position.z as f64, -position.x as f64)
-        })
+        self.inner
+            .as_ref()
+            .map_or(0.0, |t| t.height(-position.z as f64, -position.x as f64))
     }
 
     /// One tile's extent in Godot's frame: (X, Z) of the grid's far corner from its origin
