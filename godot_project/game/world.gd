@@ -7,6 +7,7 @@
 extends Node3D
 
 const GroundShader := preload("res://game/ground.gdshader")
+const TerrainTiles := preload("res://game/terrain_tiles.gd")
 const BOARD_EVERY := 10.0
 const BOARDS := 16
 const TREE_CELL := 12.0
@@ -16,8 +17,7 @@ var _ground: MeshInstance3D
 var _boards: Array = []
 var _trees: Array = []
 var terrain: Object = null  # KgtsTerrain, or null: the flat plane
-var _tiles: Array = []
-var _tile_step := Vector2.ZERO
+var _tiles: Node3D
 
 
 func _ready() -> void:
@@ -30,6 +30,9 @@ func _ready() -> void:
 	mat.shader = GroundShader
 	_ground.material_override = mat
 	add_child(_ground)
+	_tiles = TerrainTiles.new()
+	_tiles.name = "Terrain"
+	add_child(_tiles)
 	var post_mat := StandardMaterial3D.new()
 	post_mat.albedo_color = Color(0.95, 0.95, 0.92)
 	for i in BOARDS:
@@ -85,25 +88,8 @@ func _ready() -> void:
 ## Puts the scenery on a loaded KgtsTerrain (null: back to the flat plane).
 func set_terrain(t: Object) -> void:
 	terrain = t
-	for tile in _tiles:
-		tile.queue_free()
-	_tiles.clear()
 	_ground.visible = terrain == null
-	if terrain == null:
-		return
-	var mesh: ArrayMesh = terrain.build_mesh()
-	var mat := ShaderMaterial.new()
-	mat.shader = GroundShader
-	mat.set_shader_parameter("show_track", false)  # open ground: no sand track
-	_tile_step = terrain.get_tile_step()
-	var n := 3 if terrain.is_periodic() else 1
-	for i in n * n:
-		var tile := MeshInstance3D.new()
-		tile.name = "Terrain%d" % i
-		tile.mesh = mesh
-		tile.material_override = mat
-		add_child(tile)
-		_tiles.append(tile)
+	_tiles.set_terrain(t)
 	follow(Vector3.ZERO)
 
 
@@ -117,13 +103,7 @@ func ground_height(at: Vector3) -> float:
 func follow(at: Vector3) -> void:
 	var z := at.z
 	_ground.position = Vector3(snappedf(at.x, 50.0), 0, snappedf(z, 50.0))
-	if _tiles.size() == 9:
-		# the tile the horse is on and its eight neighbours (a periodic terrain repeats)
-		var cx := floorf(at.x / _tile_step.x)
-		var cz := floorf(at.z / _tile_step.y)
-		for i in 9:
-			_tiles[i].position = Vector3((cx + i % 3 - 1) * _tile_step.x, 0.0,
-				(cz + floorf(i / 3.0) - 1) * _tile_step.y)
+	_tiles.follow(at)
 	if terrain != null:
 		_scatter_trees(at)
 		return

@@ -15,10 +15,15 @@ extends Node3D
 @export var lateral_spacing := 2.4
 @export var rank_spacing := 3.6
 @export var follow_camera := true
+## open ground: a terrain file (`muybridge terrain`) every horse plants on; "" the flat field
+@export_file("*.json") var terrain_path := ""
 
+const TerrainTiles := preload("res://game/terrain_tiles.gd")
 const TROT_FROUDE := Vector2(1.55, 2.45)  # inside Table 4.1's trot range (1.51, 2.5]
 
 var error := ""
+var terrain: Object = null  # KgtsTerrain, when terrain_path is set
+var _tiles: Node3D
 var speed := 0.0
 var _members: Array[Dictionary] = []
 var _time := 0.0
@@ -52,6 +57,16 @@ func load_herd(path: String) -> bool:
 			or int(doc.get("format_version", 0)) != 1:
 		error = "%s: not a muybridge-herd format 1 manifest" % path
 		return false
+	if terrain_path != "":
+		terrain = ClassDB.instantiate("KgtsTerrain")
+		if not terrain.load(ProjectSettings.globalize_path(terrain_path)):
+			error = terrain.last_error()
+			return false
+		_tiles = TerrainTiles.new()
+		_tiles.name = "Terrain"
+		add_child(_tiles)
+		_tiles.set_terrain(terrain)
+		$Ground.visible = false
 	var base_dir := path.get_base_dir()
 	var froude := lead_froude if lead_froude > 0.0 else float(doc["froude"])
 	var tallest := 0.0
@@ -103,7 +118,8 @@ func _spawn_member(m: Dictionary, base_dir: String, gravity: float,
 		origins.append(Vector3((col - (columns - 1) * 0.5) * lateral_spacing
 				+ rng.randf_range(-0.3, 0.3), 0.0, rank * rank_spacing + rng.randf_range(-0.6, 0.6)))
 		yaws.append(0.0)
-	if not herd.spawn(froudes, offsets) or not herd.set_placements(origins, yaws):
+	if not herd.spawn(froudes, offsets) or not herd.set_placements(origins, yaws) \
+			or (terrain != null and not herd.set_terrain(terrain)):
 		error = "member %s: %s" % [m["name"], herd.last_error()]
 		return {}
 	var colour := Color(float(m["colour"][0]), float(m["colour"][1]), float(m["colour"][2]))
@@ -198,6 +214,8 @@ func step(dt: float) -> void:
 	for m in _members:
 		m["herd"].advance(dt)
 		_update_member(m)
+	if _tiles != null:
+		_tiles.follow(Vector3(0.0, 0.0, -herd_position()))
 	if follow_camera:
 		_place_camera()
 
@@ -225,6 +243,8 @@ func _place_camera() -> void:
 		ranks += float(m["count"])
 	var depth := ceilf(ranks / 4.0) * rank_spacing
 	var centre := Vector3(0.0, 0.9, depth * 0.5 - herd_position())
+	if terrain != null:
+		centre.y += terrain.height_at(centre)
 	_camera.look_at_from_position(centre + Vector3(16.0, 6.5, -6.0), centre)
 
 

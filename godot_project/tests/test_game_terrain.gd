@@ -17,7 +17,7 @@ func test_the_horse_plants_on_the_drawn_hills() -> void:
 	if not check_eq(game.error, "", "game error"):
 		return
 	game.controls.steer = 0.6  # a turn, over the hills
-	var tiles: Array = game.world.get_children().filter(func(n): return n.name.begins_with("Terrain"))
+	var tiles: Array = game.world.get_node("Terrain").tiles()
 	check_eq(tiles.size(), 9, "a periodic terrain is drawn as 3 x 3 tiles")
 	var worst_stance := INF
 	var highest_stance := -INF

@@ -7,12 +7,13 @@ const SCENE := "res://scenes/herd.tscn"
 const MANIFEST := "res://data/herd/herd.json"
 
 
-func _herd() -> Node:
+func _herd(terrain := "") -> Node:
 	var packed := load(SCENE) as PackedScene
 	if not check(packed != null, "cannot load %s" % SCENE):
 		return null
 	var scene := packed.instantiate()
 	scene.follow_camera = false
+	scene.terrain_path = terrain
 	add_child(scene)
 	if not check(scene.error == "", "herd failed to load: %s" % scene.error):
 		return null
@@ -95,3 +96,40 @@ func test_a_bad_manifest_is_an_error_not_a_crash() -> void:
 	check(not node.load_herd("user://no_such_herd.json"), "a missing manifest loads")
 	check(node.error.contains("cannot read"), node.error)
 	node.free()
+
+
+## Open ground: every horse of the herd plants on the hills (each through its own placement):
+## the hoof joints of the hooves in contact sit the same small height above the terrain
+## wherever the ground under them rises or falls.
+func test_the_herd_plants_on_the_hills() -> void:
+	var scene := _herd("res://data/hills.terrain.json")
+	if scene == null:
+		return
+	check(not scene.get_node("Ground").visible, "the flat field gives way to the hills")
+	check_eq(scene.get_node("Terrain").tiles().size(), 9, "terrain tiles")
+	var above := []
+	var ground := []
+	for i in 150:
+		scene.step(1.0 / 60.0)
+		if i % 10 != 9:
+			continue
+		for m in scene.morphologies():
+			var bones: Array = m["library"].get_bones()
+			var contacts: PackedByteArray = m["herd"].get_contacts()
+			for b in bones.size():
+				if bones[b].get("role", "") != "hoof":
+					continue
+				var limb: int = ["FL", "FR", "HL", "HR"].find(bones[b]["limb"])
+				var buf: PackedFloat32Array = m["herd"].get_bone_world_buffer(b)
+				for k in m["count"]:
+					if contacts[k * 4 + limb] == 0:
+						continue
+					var p := Vector3(buf[k * 12 + 3], buf[k * 12 + 7], buf[k * 12 + 11])
+					var g: float = scene.terrain.height_at(p)
+					above.append(p.y - g)
+					ground.append(g)
+	if not check(above.size() > 100, "%d hooves in contact seen" % above.size()):
+		return
+	check(ground.max() - ground.min() > 0.2, "the herd went over hills: ground %.2f .. %.2f m" % [ground.min(), ground.max()])
+	check(above.min() > 0.0 and above.max() - above.min() < 0.05,
+		"planted hoof joints %.3f .. %.3f m above the hills" % [above.min(), above.max()])

@@ -7,6 +7,7 @@ use crate::curves::{new_cache, SharedCache};
 use crate::kgts::{Frame, Input, Kgts};
 use crate::library::{AutoCheck, Library, Mode, PlantSettings};
 use crate::planting::{Planted, Planter};
+use crate::terrain::{Ground, Placed, Terrain};
 use crate::pose::{
     mat_mul, mat_to_quat, mat_vec, quat_to_godot, quat_to_mat, sin_cos, to_godot, Mat3, Quat, Rig,
     Vec3,
@@ -31,6 +32,8 @@ pub struct Herd {
     /// that the horses can be split over the cores), when computed
     world: Vec<[f32; 12]>,
     world_valid: bool,
+    /// the terrain every horse plants on (each through its placement), if any
+    terrain: Option<Arc<Terrain>>,
     /// bones whose rotation the slots change; the others keep their rest rotation
     driven: Vec<usize>,
     rest: Vec<Quat>,
@@ -68,6 +71,7 @@ impl Herd {
             planted: Vec::new(),
             qs: Vec::new(),
             placements: Vec::new(),
+            terrain: None,
             local: Vec::new(),
             local_valid: false,
             world: Vec::new(),
@@ -139,9 +143,32 @@ impl Herd {
             self.planted.push(p);
         }
         self.placements = vec![([0.0; 3], 0.0); froudes.len()];
+        self.place_on_terrain();
         self.world_valid = false;
         self.local_valid = false;
         Ok(())
+    }
+
+    /// The terrain every horse plants on from now on, through its placement (None: flat).
+    pub fn set_terrain(&mut self, terrain: Option<Arc<Terrain>>) {
+        self.terrain = terrain;
+        self.place_on_terrain();
+    }
+
+    /// Each planter's ground from the terrain and its placement, and the current poses
+    /// planted on it.
+    fn place_on_terrain(&mut self) {
+        for (planter, &(origin, yaw)) in self.planters.iter_mut().zip(&self.placements) {
+            planter.set_ground(match &self.terrain {
+                None => Ground::Flat,
+                Some(t) => Ground::Placed(Arc::new(Placed::from_godot(t.clone(), origin, yaw))),
+            });
+        }
+        for h in 0..self.planters.len().min(self.planted.len()) {
+            self.planted[h] = self.plant(h);
+        }
+        self.world_valid = false;
+        self.local_valid = false;
     }
 
     pub fn set_froude(&mut self, i: usize, froude: f64) -> Result<(), String> {
@@ -164,6 +191,9 @@ impl Herd {
         }
         for (p, (o, y)) in self.placements.iter_mut().zip(origins.iter().zip(yaws)) {
             *p = (*o, *y);
+        }
+        if self.terrain.is_some() {
+            self.place_on_terrain();
         }
         self.world_valid = false;
         self.local_valid = false;

@@ -526,15 +526,16 @@ impl Planter {
     /// (height, slope, gradient) of the ground under limb k's sole centre at world (x, y)
     /// facing `heading` (`Planter.stand`): zeros on flat ground.
     fn stand(&self, k: usize, x: f64, y: f64, heading: f64) -> (f64, f64, (f64, f64)) {
-        let Ground::Terrain(t) = &self.ground else {
+        if self.ground.is_flat() {
             return (0.0, 0.0, (0.0, 0.0));
-        };
+        }
+        let g = &self.ground;
         let c = &self.chains[k];
         let e = 0.5 * (c.sole_x.1 - c.sole_x.0);
-        let sx = (t.height(x + e, y) - t.height(x - e, y)) / (2.0 * e);
-        let sy = (t.height(x, y + e) - t.height(x, y - e)) / (2.0 * e);
+        let sx = (g.height(x + e, y) - g.height(x - e, y)) / (2.0 * e);
+        let sy = (g.height(x, y + e) - g.height(x, y - e)) / (2.0 * e);
         let along = sx * heading.cos() + sy * heading.sin();
-        (t.height(x, y), along.atan(), (sx, sy))
+        (g.height(x, y), along.atan(), (sx, sy))
     }
 
     /// (x, z, angle) of chain k's first joint and its segment's turn, thoracic frame.

@@ -152,12 +152,45 @@ fn read_terrain(root: &Node) -> DocResult<Terrain> {
     Ok(t)
 }
 
-/// What the hooves stand on: the plane z = 0, or a terrain.
+/// A terrain seen from a frame placed on it (a herd horse's own world): the frame's origin
+/// at model-world `origin`, turned by `yaw` about +z.
+#[derive(Debug, Clone)]
+pub struct Placed {
+    pub terrain: Arc<Terrain>,
+    origin: [f64; 3],
+    cos: f64,
+    sin: f64,
+}
+
+impl Placed {
+    /// From a Godot-frame placement: origin (X, Y, Z) and yaw about +Y (the herd's).
+    pub fn from_godot(terrain: Arc<Terrain>, origin: [f64; 3], yaw: f64) -> Placed {
+        let (sin, cos) = yaw.sin_cos();
+        // Godot (X, Y, Z) = model (-y, z, -x); a turn about Godot +Y is one about model +z
+        let origin = [-origin[2], -origin[0], origin[1]];
+        Placed {
+            terrain,
+            origin,
+            cos,
+            sin,
+        }
+    }
+
+    /// The ground's height in the placed frame under its point (x, y).
+    pub fn height(&self, x: f64, y: f64) -> f64 {
+        let wx = self.cos * x - self.sin * y + self.origin[0];
+        let wy = self.sin * x + self.cos * y + self.origin[1];
+        self.terrain.height(wx, wy) - self.origin[2]
+    }
+}
+
+/// What the hooves stand on: the plane z = 0, a terrain, or a terrain under a placed frame.
 #[derive(Debug, Clone, Default)]
 pub enum Ground {
     #[default]
     Flat,
     Terrain(Arc<Terrain>),
+    Placed(Arc<Placed>),
 }
 
 impl Ground {
@@ -166,6 +199,7 @@ impl Ground {
         match self {
             Ground::Flat => 0.0,
             Ground::Terrain(t) => t.height(x, y),
+            Ground::Placed(p) => p.height(x, y),
         }
     }
 

@@ -65,3 +65,55 @@ fn bad_terrains_are_refused_in_one_line() {
         assert!(e.contains(want), "{want:?} not in {e}");
     }
 }
+
+/// A herd on a sloping plane: every horse, wherever it is placed and however it is turned,
+/// plants each hoof on the ground under it in the world (the plane's height there, less the
+/// horse's own origin height).
+#[test]
+fn a_placed_herd_plants_on_the_world_terrain() {
+    use muybridge_core::herd::Herd;
+    use muybridge_core::library::Library;
+    use std::sync::Arc;
+    // z = 0.1 x + 0.05 y + 0.2 over a 3 x 3 grid 100 m apart: a plane, exactly (the edges
+    // continue flat beyond it, far from the horses)
+    let (a, b, c) = (0.1, 0.05, 0.2);
+    let mut h = Vec::new();
+    for j in 0..3 {
+        for i in 0..3 {
+            h.push(a * (-100.0 + 100.0 * i as f64) + b * (-100.0 + 100.0 * j as f64) + c);
+        }
+    }
+    let text = format!(
+        r#"{{"format": "muybridge-terrain", "format_version": 1, "origin": [-100, -100],
+            "cell": 100.0, "columns": 3, "rows": 3, "heights": {h:?}}}"#
+    );
+    let terrain = Arc::new(Terrain::from_json_str(&text, "plane.json").unwrap());
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../..");
+    let lib = Arc::new(Library::load(&root.join("tests/vectors/gait-library.json")).unwrap());
+    let mut herd = Herd::new(lib);
+    herd.spawn(&[0.5, 2.0, 3.0, 4.0], &[0.0, 0.3, 0.6, 0.9]).unwrap();
+    // Godot-frame origins (X, Y, Z) and yaws about +Y
+    let origins = [[0.0, 0.0, 0.0], [5.0, 0.3, -2.0], [-4.0, 1.0, 6.0], [2.0, -0.5, 3.0]];
+    let yaws = [0.0, 0.7, -2.0, 3.0];
+    herd.set_placements(&origins, &yaws).unwrap();
+    herd.set_terrain(Some(terrain));
+    for _ in 0..90 {
+        herd.advance(1.0 / 60.0).unwrap();
+    }
+    let mut checked = 0;
+    for (k, p) in herd.planted().iter().enumerate() {
+        let (s, co) = yaws[k].sin_cos();
+        let o = origins[k];
+        for plant in p.plants {
+            // the plant in the world: model (x, y) turned by the yaw, moved to the origin
+            // (Godot (X, Y, Z) = model (-y, z, -x))
+            let wx = co * plant[0] - s * plant[1] - o[2];
+            let wy = s * plant[0] + co * plant[1] - o[0];
+            let ground = a * wx + b * wy + c - o[1];
+            // the plant (the sole centre at touchdown) is on the plane
+            assert!((plant[2] - ground).abs() < 1e-9, "horse {k}: plant {plant:?}, ground {ground}");
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 16);
+}

@@ -6,6 +6,7 @@ use muybridge_core::herd::Herd;
 
 use crate::last_error::{LastError, EMPTY_LIBRARY};
 use crate::library::KgtsLibrary;
+use crate::terrain::KgtsTerrain;
 
 #[derive(GodotClass)]
 #[class(base = RefCounted, init, tool)]
@@ -167,6 +168,27 @@ impl KgtsHerd {
             h.bone_rotations(out.as_mut_slice());
         }
         out
+    }
+
+    /// Every horse plants on this terrain from now on, each through its placement (`null`:
+    /// the flat ground); kept across `spawn` and placements.
+    #[func]
+    fn set_terrain(&mut self, terrain: Option<Gd<KgtsTerrain>>) -> bool {
+        let inner = match terrain {
+            None => None,
+            Some(t) => match t.bind().inner.clone() {
+                Some(inner) => Some(inner),
+                None => {
+                    return self
+                        .errors
+                        .record(Err("the KgtsTerrain has no terrain loaded".into()))
+                }
+            },
+        };
+        self.with(|h| {
+            h.set_terrain(inner);
+            Ok(())
+        })
     }
 
     #[func]
