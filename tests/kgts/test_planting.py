@@ -73,6 +73,18 @@ def test_the_back_moves_and_the_fast_gaits_fly(stats):
     assert stats["canter"].suspensions > 0 and stats["gallop"].suspensions > 0
 
 
+def test_the_trunk_does_not_jolt(played):
+    """The trunk's height changes smoothly from frame to frame: its second difference at
+    60 fps stays under 5 cm (the reach guard letting go of a lifted limb within a few frames
+    made it 5.5-8 cm, the trunk rising up to 7 cm within 2-3 frames; docs/kgts-runtime.md
+    §9.3), and the pitch's under 5 degrees (it was 5.5-9.4)."""
+    kgts, _, times, planted = played
+    z, pitch = planted.root[:, 2, 3], planted.pitch
+    d2 = lambda a: np.abs(a[2:] - 2.0 * a[1:-1] + a[:-2])  # noqa: E731
+    assert d2(z).max() < 0.05, d2(z).max()
+    assert d2(pitch).max() < 5.0, d2(pitch).max()
+
+
 def test_tucking_in_canter_and_gallop_only(played):
     kgts, _, times, planted = played
     fr = kgts.sample(times)

@@ -31,10 +31,11 @@ Per limb, its current cycle (a gait cycle or its transition cycle) runs from `st
 3. Reach guard. A planted limb may not have to reach further than `reach` times its
    straightened length (first joint to hoof joint, the sole flat under it): where the trunk
    of part 1 would stretch a limb further, the shoulders (fore) or hips (hind) come down by
-   the largest shortfall of their two limbs, each limb's share fading out over the release
-   after lift-off; a second pass takes up what the first one's pitch change moved. The
-   plants themselves are taken with the unguarded trunk (the guard moves the trunk, never
-   the plants), so they do not depend on each other.
+   the largest shortfall of their two limbs; a second pass takes up what the first one's
+   pitch change moved. After lift-off a limb is held to its plant carried along with its
+   shoulder or hip since lift-off, its share fading over GUARD_RELEASE stages, so the trunk
+   rises back smoothly. The plants themselves are taken with the unguarded trunk (the guard
+   moves the trunk, never the plants), so they do not depend on each other.
 4. Swing. After lift-off the target moves from the plant to the kinematic hoof over
    `release` stages; over the last `descent` stages before the next touchdown it comes down
    to the ground and the sole turns flat (smoothstep blends), and its x-y moves from the
@@ -280,6 +281,8 @@ def solve_limb(chain: LimbChain, base: tuple[np.ndarray, np.ndarray, np.ndarray]
 #: before the pass's solve (which moves the abduction bone): another pass where the solved
 #: limb needs an abduction that differs by more than this over the target's distance
 ABD_TOLERANCE = 1e-4
+#: stages after lift-off over which the reach guard lets go of a lifted limb (part 3)
+GUARD_RELEASE = 30.0
 #: passes at most
 ABD_PASSES = 3
 #: the largest abduction either way (rad): a limb that would need more (its target level with
@@ -334,7 +337,11 @@ def _abduct(chain: LimbChain, base: tuple[np.ndarray, np.ndarray, np.ndarray], q
         along = (tx - jx) * ux + (tz - jz) * uz
         across = -(tx - jx) * uz + (tz - jz) * ux  # along the bone's z (w = (-sin a, cos a))
         theta = np.clip(np.arctan2(c, -across), -ABD_LIMIT, ABD_LIMIT)
-    r = np.hypot(across, c)
+    # where the abduction stops at its limit the target is out of the turned plane's reach
+    # sideways: keep its height below the joint (r cos theta = -across), not its distance, so
+    # the hoof falls short inwards rather than low into the ground
+    held = (np.abs(theta) >= ABD_LIMIT) & (across < 0.0)
+    r = np.where(held, -across / np.cos(theta), np.hypot(across, c))
     return theta, (jx + along * ux + r * uz, jz + along * uz - r * ux), np.hypot(along, r)
 
 
@@ -578,6 +585,12 @@ class Planter:
         local = np.stack([bx, np.full_like(bx, self.chains[k].root[1]), bz], axis=1)
         return np.einsum("nij,nj->ni", root[:, :3, :3], local) + root[:, :3, 3]
 
+    def _limb_roots_xy(self, world_root: np.ndarray, tuck: np.ndarray) -> np.ndarray:
+        """(n, 4, 2) each limb's first joint (shoulder or hip) on the ground plane, the trunk
+        at `world_root` (on the path)."""
+        return np.stack([self._limb_root_world(k, world_root, tuck)[:, :2] for k in range(4)],
+                        axis=1)
+
     def reach_drops(self, root: np.ndarray, tuck: np.ndarray, plants: np.ndarray,
                     weight: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(fore, hind) how far the shoulders and hips must come down so that every planted
@@ -612,10 +625,24 @@ class Planter:
         if self.settings.enabled:
             for k, chain in enumerate(self.chains):
                 plants[:, k] = self.plant(chain, ev[chain.limb]["start"], frames.sigma)
-            weight = np.stack([self._release(ev[c.limb], frames.sigma) for c in self.chains],
-                              axis=1)
             px, py = kg.path.bend(plants[..., 0], plants[..., 1])
             on_path = np.stack([px, py, plants[..., 2]], axis=-1)
+            # a lifted limb is held to its plant carried along with its shoulder or hip since
+            # lift-off (its reach as it was then), its weight fading over GUARD_RELEASE
+            # stages: the trunk comes back up smoothly, not as fast as the hoof leaves
+            weight = np.ones((n, 4))
+            hips = self._limb_roots_xy(self._to_world(root, frames.root_x), tuck)
+            for k, chain in enumerate(self.chains):
+                c = ev[chain.limb]
+                swing = frames.sigma >= c["lift"]
+                if not swing.any():
+                    continue
+                at = self.frames_at_sigma(c["lift"][swing])
+                r_l, _, _, _, tuck_l = self.trunk(at)
+                hip_l = self._limb_roots_xy(self._to_world(r_l, at.root_x), tuck_l)[:, k]
+                on_path[swing, k, :2] += hips[swing, k] - hip_l
+                weight[swing, k] = 1.0 - smoothstep((frames.sigma[swing] - c["lift"][swing])
+                                                    / GUARD_RELEASE)
             # two passes: the second takes up what the first pass's pitch change moved
             for _ in range(2):
                 down_f, down_h = self.reach_drops(self._to_world(root, frames.root_x), tuck,
@@ -642,12 +669,6 @@ class Planter:
             self._plant_limb(k, chain, frames, ev[chain.limb], out, tuck, root, free[0],
                              plants[:, k])
         return out
-
-    def _release(self, c: dict, sigma: np.ndarray) -> np.ndarray:
-        """1 in stance, fading to 0 over the release after lift-off."""
-        swing = sigma >= c["lift"]
-        return np.where(swing, 1.0 - smoothstep((sigma - c["lift"]) / self.settings.release),
-                        1.0)
 
     def plant(self, chain: LimbChain, start: np.ndarray, now: np.ndarray) -> np.ndarray:
         """(n, 3) the plant of the cycles starting at stages `start` (part 2): the kinematic

@@ -7,11 +7,11 @@ use crate::curves::{new_cache, SharedCache};
 use crate::kgts::{Frame, Input, Kgts};
 use crate::library::{AutoCheck, Library, Mode, PlantSettings};
 use crate::planting::{Planted, Planter};
-use crate::terrain::{Ground, Placed, Terrain};
 use crate::pose::{
     mat_mul, mat_to_quat, mat_vec, quat_to_godot, quat_to_mat, sin_cos, to_godot, Mat3, Quat, Rig,
     Vec3,
 };
+use crate::terrain::{Ground, Placed, Terrain};
 
 pub struct Herd {
     lib: Arc<Library>,

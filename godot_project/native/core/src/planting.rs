@@ -204,6 +204,8 @@ fn solve_limb(
 /// the passes at most (`ABD_PASSES`).
 const ABD_TOLERANCE: f64 = 1e-4;
 const ABD_PASSES: usize = 3;
+/// stages after lift-off over which the reach guard lets go of a lifted limb (`GUARD_RELEASE`)
+const GUARD_RELEASE: f64 = 30.0;
 /// The largest abduction either way (rad; `ABD_LIMIT`).
 const ABD_LIMIT: f64 = 30.0 * std::f64::consts::PI / 180.0;
 
@@ -266,7 +268,14 @@ fn abduct(
         across = -(tx - jx) * uz + (tz - jz) * ux;
         theta = lat.atan2(-across).clamp(-ABD_LIMIT, ABD_LIMIT);
     }
-    let r = across.hypot(lat);
+    // where the abduction stops at its limit, keep the target's height below the joint
+    // (r cos theta = -across), not its distance: the hoof falls short inwards, not low
+    let held = theta.abs() >= ABD_LIMIT && across < 0.0;
+    let r = if held {
+        -across / theta.cos()
+    } else {
+        across.hypot(lat)
+    };
     (
         theta,
         (jx + along * ux + r * uz, jz + along * uz - r * ux),
@@ -358,6 +367,9 @@ struct Cycle {
     /// first joint with its trunk segment unturned (constant over the cycle)
     lift_sole: (f64, f64),
     end_sole: (f64, f64),
+    /// its first joint's ground-plane position at lift-off, the trunk unguarded (the reach
+    /// guard's hold on a lifted limb), once the cycle has lifted
+    hip_lift: Option<[f64; 2]>,
     /// whether `plant` was taken (planting on)
     planted: bool,
 }
@@ -772,14 +784,7 @@ impl Planter {
 
     /// The plant of limb k's cycle starting at stage `start` (the cycle running at `now`).
     fn plant(&mut self, kg: &Kgts, k: usize, start: f64, now: f64) -> Vec3 {
-        let mut at = [0.0; 21];
-        for limb in 0..4 {
-            kg.limb_angles_at(limb, start, start, false, &mut at);
-        }
-        let t = kg.time_of(start);
-        let x = kg.root_x_at(t);
-        let lean = self.lean_at(kg, x, kg.velocity_at(t));
-        let (r, p, _, _, _, tuck) = self.trunk(kg, start, &at, x, lean);
+        let (r, p, tuck) = self.free_trunk_at(kg, start);
         let mut own = [0.0; 21];
         kg.limb_angles_at(k, start, now, false, &mut own);
         let mut q = [0.0; 8];
@@ -790,8 +795,29 @@ impl Planter {
             return [w[0], w[1], 0.0];
         }
         let (wx, wy) = kg.path().bend(w[0], w[1]);
-        let heading = kg.path().trunk_frame(x, self.x_fore, self.x_hind).2;
+        let heading = kg.path().trunk_frame(p[0], self.x_fore, self.x_hind).2;
         [w[0], w[1], self.stand(k, wx, wy, heading).0]
+    }
+
+    /// The unguarded trunk (track frame: rotation, origin, tuck) at a past stage `sigma`.
+    fn free_trunk_at(&self, kg: &Kgts, sigma: f64) -> (Mat3, Vec3, f64) {
+        let mut at = [0.0; 21];
+        for limb in 0..4 {
+            kg.limb_angles_at(limb, sigma, sigma, false, &mut at);
+        }
+        let t = kg.time_of(sigma);
+        let x = kg.root_x_at(t);
+        let lean = self.lean_at(kg, x, kg.velocity_at(t));
+        let (r, p, _, _, _, tuck) = self.trunk(kg, sigma, &at, x, lean);
+        (r, p, tuck)
+    }
+
+    /// Limb k's first joint on the ground plane at stage `lift` with the unguarded trunk.
+    fn hip_at(&self, kg: &Kgts, k: usize, lift: f64) -> [f64; 2] {
+        let (r, p, tuck) = self.free_trunk_at(kg, lift);
+        let (wr, wp) = self.to_world(kg, &r, p, p[0]); // p[0]: the track x
+        let w = self.limb_root_world(k, &wr, wp, tuck);
+        [w[0], w[1]]
     }
 
     /// The planted pose at the KGTS's frame `f` (its current one): `q` (joint offsets from
@@ -826,17 +852,13 @@ impl Planter {
                         end,
                         lift_sole: self.cycle_sole(kg, k, lift, sigma, false),
                         end_sole: self.cycle_sole(kg, k, end, sigma, true),
+                        hip_lift: None,
                     };
                     self.cache[k] = Some(c);
                     c
                 }
             };
             plants[k] = c.plant;
-            weight[k] = if sigma >= lift {
-                1.0 - smoothstep((sigma - lift) / st.release)
-            } else {
-                1.0
-            };
         }
         // every limb's kinematic chain once: the trunk's offsets and the solves start from it
         let tc = kg.trunk_at(sigma);
@@ -862,12 +884,37 @@ impl Planter {
             (w[0], w[1]) = (x, y);
         }
         let (r, p, heave, pitch, roll, tuck) = if st.enabled {
+            // a lifted limb is held to its plant carried along with its shoulder or hip since
+            // lift-off, its weight fading over GUARD_RELEASE stages
+            let mut held = on_path;
+            let (fwr, fwp) = self.to_world(kg, &free.0, free.1, root_x);
+            for (k, wk) in weight.iter_mut().enumerate() {
+                let (_, lift, _) = cycles[k];
+                if sigma < lift {
+                    *wk = 1.0;
+                    continue;
+                }
+                let hip_lift = match self.cache[k].and_then(|c| c.hip_lift) {
+                    Some(h) => h,
+                    None => {
+                        let h = self.hip_at(kg, k, lift);
+                        if let Some(c) = self.cache[k].as_mut() {
+                            c.hip_lift = Some(h);
+                        }
+                        h
+                    }
+                };
+                let now = self.limb_root_world(k, &fwr, fwp, free.5);
+                held[k][0] += now[0] - hip_lift[0];
+                held[k][1] += now[1] - hip_lift[1];
+                *wk = 1.0 - smoothstep((sigma - lift) / GUARD_RELEASE);
+            }
             // two passes: the second takes up what the first pass's pitch change moved
             let (mut f, mut h) = (fore, hind);
             let mut t = free;
             for _ in 0..2 {
                 let (wr, wp) = self.to_world(kg, &t.0, t.1, root_x);
-                let (down_f, down_h) = self.reach_drops(&wr, wp, t.5, &on_path, &weight, st.reach);
+                let (down_f, down_h) = self.reach_drops(&wr, wp, t.5, &held, &weight, st.reach);
                 f -= down_f;
                 h -= down_h;
                 t = self.trunk_from(f, h, &tc, root_x, lean);

@@ -91,9 +91,15 @@ fn a_placed_herd_plants_on_the_world_terrain() {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../..");
     let lib = Arc::new(Library::load(&root.join("tests/vectors/gait-library.json")).unwrap());
     let mut herd = Herd::new(lib);
-    herd.spawn(&[0.5, 2.0, 3.0, 4.0], &[0.0, 0.3, 0.6, 0.9]).unwrap();
+    herd.spawn(&[0.5, 2.0, 3.0, 4.0], &[0.0, 0.3, 0.6, 0.9])
+        .unwrap();
     // Godot-frame origins (X, Y, Z) and yaws about +Y
-    let origins = [[0.0, 0.0, 0.0], [5.0, 0.3, -2.0], [-4.0, 1.0, 6.0], [2.0, -0.5, 3.0]];
+    let origins = [
+        [0.0, 0.0, 0.0],
+        [5.0, 0.3, -2.0],
+        [-4.0, 1.0, 6.0],
+        [2.0, -0.5, 3.0],
+    ];
     let yaws = [0.0, 0.7, -2.0, 3.0];
     herd.set_placements(&origins, &yaws).unwrap();
     herd.set_terrain(Some(terrain));
@@ -111,7 +117,10 @@ fn a_placed_herd_plants_on_the_world_terrain() {
             let wy = s * plant[0] + co * plant[1] - o[0];
             let ground = a * wx + b * wy + c - o[1];
             // the plant (the sole centre at touchdown) is on the plane
-            assert!((plant[2] - ground).abs() < 1e-9, "horse {k}: plant {plant:?}, ground {ground}");
+            assert!(
+                (plant[2] - ground).abs() < 1e-9,
+                "horse {k}: plant {plant:?}, ground {ground}"
+            );
             checked += 1;
         }
     }
