@@ -16,18 +16,18 @@ Per limb, its current cycle (a gait cycle or its transition cycle) runs from `st
    at rest (its shoulder or hip on the path: flat z = 0 by default, a terrain heightmap in
    kgts/terrain.py), so the trunk climbs and pitches with a slope. Its offset d is that in
    stance and, in swing, the smooth blend from e at lift-off to e at the cycle's end (the
-   ground term as now; the next touchdown's pose is the end of
-   the current cycle's curves: gait cycles are periodic, transitional curves end on the next
-   gait's first value). Fore F and hind H offsets (means of left and right) set the heights
-   of the shoulders and hips, hence the trunk's height and pitch; left L and right R the roll,
+   ground term as now; the next touchdown's pose is the end of the current cycle's curves:
+   gait cycles are periodic, transitional curves end on the next gait's first value). Fore F
+   and hind H offsets (means of left and right) set the heights of the shoulders and hips,
+   hence the trunk's height and pitch; left L and right R the roll,
    about a line on the ground under the trunk (so hooves do not swing sideways). The gait's
    trunk curves (heave, pitch, roll, lumbosacral flexion: `GaitData.trunk`) are added, in the
    fore-left limb's cycle phase (the neck follows FL too), blended across transitions.
 2. Plants. At touchdown the hoof's sole centre is where the kinematic limb puts it with the
    trunk at its pose then, dropped onto the ground (`Ground.height`, flat z = 0 by default);
    through the stance it is held there with the sole flat (on a terrain: lying on the
-   ground's slope along the heading, and raised where a side slope or the lean would put a
-   corner under the ground: `Planter.stand`), the limb solved to reach it.
+   ground's slope along the heading, `Planter.stand`, and raised where a side slope or the
+   lean would put a corner under the ground, `_abduct`), the limb solved to reach it.
 3. Reach guard. A planted limb may not have to reach further than `reach` times its
    straightened length (first joint to hoof joint, the sole flat under it): where the trunk
    of part 1 would stretch a limb further, the shoulders (fore) or hips (hind) come down by
