@@ -42,6 +42,8 @@ func _run() -> void:
 		o.midi_devices = false
 		o.terrain = _option(args, "--terrain", "")
 		scene.options = o
+	if "terrain_path" in scene:  # the herd on open ground
+		scene.terrain_path = _option(args, "--terrain", "")
 	root.add_child(scene)
 	current_scene = scene
 	# a few frames for the scene to enter the tree, shaders to compile and shadows to settle;
