@@ -45,7 +45,3 @@ func follow(at: Vector3) -> void:
 	for i in 9:
 		all[i].position = Vector3((cx + i % 3 - 1) * _step.x, 0.0, (cz + floorf(i / 3.0) - 1) * _step.y)
 
-
-## The ground's height (Godot Y) under `at`: the terrain's, or 0.
-func height(at: Vector3) -> float:
-	return terrain.height_at(at) if terrain != null else 0.0

@@ -521,10 +521,6 @@ impl Planter {
         self.cache = [None; 4];
     }
 
-    pub fn ground(&self) -> &Ground {
-        &self.ground
-    }
-
     /// The ground's height under track point (x, y), queried where the path lays it.
     #[inline]
     fn ground_at(&self, kg: &Kgts, x: f64, y: f64) -> f64 {

@@ -199,10 +199,6 @@ impl Runtime {
         self.refresh();
     }
 
-    pub fn ground(&self) -> &Ground {
-        self.planter.ground()
-    }
-
     /// The planted trunk and plants of the current frame (None before a start).
     pub fn planted(&self) -> Option<&Planted> {
         self.planted.as_ref()
