@@ -12,7 +12,8 @@ import ray
 
 if __name__ == "__main__":
     optimizer = os.path.join(os.path.dirname(__file__), "..", "..", "optimizer")
-    ray.init(num_cpus=2, include_dashboard=False, _node_ip_address="127.0.0.1",
+    # address="local": our own cluster, even if another was `ray start`ed on this machine
+    ray.init(address="local", num_cpus=2, include_dashboard=False, _node_ip_address="127.0.0.1",
              log_to_driver=False,
              runtime_env={"env_vars": {"PYTHONPATH": os.path.abspath(optimizer)}})
     print(ray.get_runtime_context().gcs_address, flush=True)

@@ -8,9 +8,10 @@ batch split in contiguous chunks over any number of workers is scored exactly as
 - `InlineExecutor`: one `MotionFitness` here; its physics uses every core (`mujoco.rollout`).
 - `PoolExecutor(workers=N)`: N worker processes (spawned, so no state leaks in), each with its
   own `MotionFitness` and cores / N physics threads.
-- `RayExecutor(address, workers=N)`: N Ray actors, each with its own `MotionFitness`, on the
-  cluster at `address` ("auto", "ray://host:10001" or "host:6379"; "local" starts a private
-  one in-process). The package must be importable on the cluster's nodes (same checkout).
+- `RayExecutor(address, workers=N)`: N Ray actors, each with its own `MotionFitness`, spread
+  over the cluster at `address` ("auto", "ray://host:10001" or "host:6379"; "local" starts a
+  private one in-process); one lost with its node restarts on another. The package must be
+  importable on the cluster's nodes (same checkout).
 
 `make_executor(spec, workers, ray)` picks one: Ray when an address is given, the pool for
 workers > 1, else inline.
@@ -138,10 +139,13 @@ def ray_init(address: str) -> Any:
         optimizer = str(REPO_ROOT / "optimizer")
         env = {"env_vars": {"PYTHONPATH": os.pathsep.join(
             [optimizer, *filter(None, [os.environ.get("PYTHONPATH")])])}}
+        # WARNING: Ray's "connecting to..." INFO lines are not the user's business
         kw: dict[str, Any] = {"runtime_env": env, "log_to_driver": False,
-                              "include_dashboard": False}
+                              "include_dashboard": False, "logging_level": "WARNING"}
         if address == "local":
-            ray.init(num_cpus=cores(), **kw)
+            # address="local": a new private cluster even where one was `ray start`ed here
+            # (without it ray.init joins that one and refuses num_cpus)
+            ray.init(address="local", num_cpus=cores(), **kw)
         else:
             kw.pop("include_dashboard")
             ray.init(address=address, **kw)
@@ -165,7 +169,10 @@ class RayExecutor:
         self.workers = max(1, workers)
         total = max(1, int(ray.cluster_resources().get("CPU", 1)))
         threads = max(1, total // self.workers)
-        actor = ray.remote(num_cpus=0)(_RayWorker)
+        # spread over the nodes; an actor lost with its node is restarted on another and its
+        # batch evaluated again there (the same numbers: evaluation is pure)
+        actor = ray.remote(num_cpus=0, scheduling_strategy="SPREAD", max_restarts=-1,
+                           max_task_retries=-1)(_RayWorker)
         self.actors = [actor.remote(spec.with_threads(threads)) for _ in range(self.workers)]
 
     def evaluate(self, phenotypes: Sequence[str],

@@ -65,6 +65,7 @@ from ..motion.gaitfile import read_gait_blocks
 from ..motion.phenotype import phenotype_motion
 from ..progress import ProgressBar
 from ..sim.terrain import load_terrain
+from .compare import comparison, report_lines
 from .config import (
     EXPERIMENT_DIR,
     OptimiseConfig,
@@ -75,13 +76,18 @@ from .config import (
     resolve_config,
     resolve_path,
 )
-from .executors import cores, ray_init
+from .executors import cores
 from .fitness import MotionFitness
 from .plots import fitness_png, traversal_png
+from .ray_runs import run_on_ray
 from .runner import optimise
 
-_EXPERIMENT_KEYS = {"name", "title", "thesis", "base", "runs", "first_seed", "description"}
-_VARIANT_KEYS = {"name", "label", "set", "description", "runs"}
+_EXPERIMENT_KEYS = {"name", "title", "thesis", "base", "runs", "first_seed", "description",
+                    "thesis_finding", "control"}
+_VARIANT_KEYS = {"name", "label", "set", "description", "runs", "thesis"}
+# a variant's numbers from the thesis (Table 8.2), for the side-by-side section (`compare`)
+_THESIS_KEYS = {"avg_best", "best_std_dev", "best_std_err", "avg_avg", "avg_std_dev",
+                "avg_std_err", "runs"}
 _FIGURE_KEYS = {"name", "title", "variants"}
 _TRAVERSAL_KEYS = {"terrain", "finish_x", "cycles", "reference", "reference_label"}
 
@@ -93,6 +99,7 @@ class Variant:
     config: OptimiseConfig
     description: str = ""
     runs: int | None = None  # overrides the experiment's R for this variant
+    thesis: dict[str, float] = field(default_factory=dict)  # its thesis numbers (Table 8.2)
 
 
 @dataclass
@@ -125,6 +132,8 @@ class Experiment:
     source: str
     base: str
     data: dict[str, Any] = field(default_factory=dict)
+    thesis_finding: str = ""  # what the thesis concludes, quoted beside the tests
+    control: str | None = None  # test every variant against this one (else every pair)
 
 
 def load_experiment(name_or_path: str | Path) -> Experiment:
@@ -176,8 +185,15 @@ def load_experiment(name_or_path: str | Path) -> Experiment:
         if vr is not None and (not isinstance(vr, int) or vr < 1):
             raise fail(f"variant {name!r}: `runs` must be a whole number >= 1", "runs",
                        "variant")
+        thesis = v.get("thesis", {})
+        if not isinstance(thesis, dict) or any(
+                k not in _THESIS_KEYS or isinstance(x, bool) or not isinstance(x, int | float)
+                or not math.isfinite(x) for k, x in thesis.items()):
+            raise fail(f"variant {name!r}: `thesis` is a table of numbers with keys "
+                       f"{', '.join(sorted(_THESIS_KEYS))}", "thesis", "variant")
         variants.append(Variant(name, str(v.get("label", name)), cfg,
-                                str(v.get("description", "")), vr))
+                                str(v.get("description", "")), vr,
+                                {k: float(x) for k, x in thesis.items()}))
     if not variants:
         raise fail("an experiment needs at least one [[variant]]")
     figures = []
@@ -209,12 +225,16 @@ def load_experiment(name_or_path: str | Path) -> Experiment:
     runs = exp.get("runs", 3)
     if not isinstance(runs, int) or runs < 1:
         raise fail("`runs` must be a whole number >= 1", "runs", "experiment")
+    control = exp.get("control")
+    if control is not None and control not in seen:
+        raise fail(f"`control` names no variant: {control!r}", "control", "experiment",
+                   hint=f"variants: {', '.join(v.name for v in variants)}")
     return Experiment(
         name=exp["name"], title=str(exp.get("title", exp["name"])),
         thesis=str(exp.get("thesis", "")), description=str(exp.get("description", "")),
         runs=runs, first_seed=int(exp.get("first_seed", 1)), variants=variants,
         figures=figures, traversal=traversal, source=str(path), base=str(base_path),
-        data=data)
+        data=data, thesis_finding=str(exp.get("thesis_finding", "")), control=control)
 
 
 def experiment_names() -> list[str]:
@@ -327,29 +347,47 @@ def _run_job_quiet(job: Job) -> dict[str, Any]:
     return run_job(job, progress=False)
 
 
+def run_job_record(job: Job) -> bytes:
+    """One run, on a cluster node: its compact record's bytes (for the driver to keep)."""
+    run_job(job, progress=False)
+    return finished_path(Path(job.out), job.finished).read_bytes()
+
+
 def run_jobs(jobs: Sequence[Job], *, workers: int = 1, ray: str | None = None,
              progress: bool = True) -> list[dict[str, Any]]:
     """Every job's summary, in order."""
-    bar = ProgressBar(len(jobs), "runs", enabled=progress)
+    # on Ray the cluster's progress line (nodes, throughput) replaces this one
+    bar = ProgressBar(len(jobs), "runs", enabled=progress and not ray)
     results: list[dict[str, Any] | None] = [None] * len(jobs)
 
-    def done(k: int, s: dict[str, Any]) -> None:
+    def done(k: int, s: dict[str, Any], where: str = "") -> None:
         results[k] = s
         finished = sum(r is not None for r in results)
         if progress:
             sys.stderr.write(f"  {jobs[k].variant} seed {jobs[k].seed}: best "
-                             f"{s['best']['score']:.2f} ({s['wall_seconds']:.0f} s)\n")
+                             f"{s['best']['score']:.2f} ({s['wall_seconds']:.0f} s{where})\n")
         bar.update(finished)
 
     if ray:
-        r = ray_init(ray)
-        task = r.remote(num_cpus=1)(_run_job_quiet)
-        refs = {task.remote(j): k for k, j in enumerate(jobs)}
-        pending = list(refs)
-        while pending:
-            ready, pending = r.wait(pending, num_returns=1)
-            for ref in ready:
-                done(refs[ref], r.get(ref))
+        def landed(k: int, record: bytes, node: str) -> None:
+            # the record comes over the wire: the driver keeps it, not the worker's disk
+            path = finished_path(Path(jobs[k].out), jobs[k].finished)
+            write_bytes_atomic(path, record)
+            summary = read_finished(path)
+            assert summary is not None
+            done(k, summary, f", node {node[:12]}")
+
+        todo = []  # what is finished here is not sent (a worker's disk may not have it)
+        for k, j in enumerate(jobs):
+            s = _finished(Path(j.out), j.finished)
+            if s is not None:
+                done(k, s, ", reused")
+            else:
+                todo.append(k)
+        if todo:
+            run_on_ray([jobs[k] for k in todo], ray, run_job_record,
+                       lambda i, record, node: landed(todo[i], record, node),
+                       progress=progress)
     elif workers > 1 and len(jobs) > 1:
         threads = max(1, cores() // workers)
         jobs = [replace(j, threads=threads) for j in jobs]
@@ -521,7 +559,11 @@ def summarise(exp: Experiment, out: Path, variants: Sequence[Variant],
                            note=f"mean over {n} run(s) per variant, shaded +-1 std err; "
                                 f"{exp.name}")
         figures.append({"name": f.name, "title": f.title, "path": str(path)})
+    thesis = {v.name: v.thesis for v in variants if v.thesis}
+    compared = comparison(rows, {v.name: [_history(r) for r in runs[v.name]]
+                                 for v in variants}, thesis, exp.control)
     summary: dict[str, Any] = {
+        "comparison": compared, "thesis_numbers": thesis,
         "experiment": exp.name, "title": exp.title, "thesis": exp.thesis,
         "description": exp.description, "source": exp.source, "base": exp.base,
         "runs": max((r["runs"] for r in rows), default=0), "variants": rows, "figures": figures,
@@ -660,6 +702,8 @@ def report(exp: Experiment, s: dict[str, Any], out: Path) -> str:
               "columns). Scores use each variant's own fitness (`invalid = "
               + " / ".join(f'"{i}"' for i in invalids) + "`, see the config); the thesis "
               "score column scores the same bests with every invalid motion at 10000.", ""]
+    if len(rows) > 1:
+        lines += report_lines(s["comparison"], rows, s["thesis_numbers"], exp.thesis_finding)
     seeded = [r for r in rows if r.get("seed_score")]
     if seeded:
         lines += ["## The unoptimised seed", "",

@@ -266,14 +266,18 @@ def _semantic_checks(doc: dict[str, Any], fname: str) -> None:
     if [g for g in GAIT_ORDER if g in order] != order:
         raise _fail("$.gait_order", f"{order} is not in walk-trot-canter-gallop order", fname)
     sk = doc["skeleton"]
-    names = {b["name"] for b in sk["bones"]}
     dofs = sk["dof_order"]
     for i, b in enumerate(sk["bones"]):
         where = f"$.skeleton.bones[{i}]"
-        if (b["parent"] is None) != (i == 0) or (b["parent"] is not None
-                                                  and b["parent"] not in names):
-            raise _fail(where, f"parent {b['parent']!r}: only the first bone is the root, "
-                        "every other names an existing bone", fname)
+        # the first bone is the root; every other names an earlier bone (forward kinematics
+        # walks parents first), as the Rust reader requires
+        if (b["parent"] is None) != (i == 0):
+            raise _fail(f"{where}.parent", f"parent {b['parent']!r}: only the first bone is "
+                        "the root", fname)
+        earlier = [c["name"] for c in sk["bones"][:i]]
+        if b["parent"] is not None and b["parent"] not in earlier:
+            raise _fail(f"{where}.parent", f"parent {b['parent']!r} is not a bone listed "
+                        f"before {b['name']!r}", fname)
         for k, d in enumerate((b["joint"] or {}).get("dofs", [])):
             if d["index"] >= len(dofs) or dofs[d["index"]] != d["name"]:
                 raise _fail(f"{where}.joint.dofs[{k}]", f"index {d['index']} is not "
@@ -328,6 +332,10 @@ def _semantic_checks(doc: dict[str, Any], fname: str) -> None:
                 _trunk_curve(c)
             except (ExpressionError, GaitFileError) as exc:
                 raise _fail(f"{where}.trunk.curves[{i}]", exc.message, fname) from None
+    s = doc["kgts"]
+    if not s["froude_min"] < s["froude_max"]:
+        raise _fail("$.kgts", f"froude_min {s['froude_min']:g} must be below froude_max "
+                    f"{s['froude_max']:g}", fname)
 
 
 def library_from_json(doc: Any, *, file: str | Path | None = None) -> KgtsData:

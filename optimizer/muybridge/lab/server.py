@@ -160,26 +160,26 @@ class LabServer:
             elif kind in ("cma", "cma_set_curve", "cma_apply"):
                 self._cma_message(message)
                 self._after_edit(message_id)
-                await self._send(ws, reply("ack", message_id, of=kind))
+                await self._ack(ws, message_id, kind)
                 self._broadcast_state()
                 if self.cma is not None and kind != "cma_apply":
                     self._broadcast(reply("cma_result", message_id, **self.cma.score()))
             elif kind in ("evolve", "evolve_stop", "adopt", "discard"):
                 self._evolve_message(message)
                 self._after_edit(message_id)
-                await self._send(ws, reply("ack", message_id, of=kind))
+                await self._ack(ws, message_id, kind)
                 self._broadcast_state()
             elif kind == "save":
                 await self._send(ws, reply("saved", message_id, **self.save(message["name"])))
             elif kind == "load":
                 self.load(message["name"])
                 self._after_edit(message_id)
-                await self._send(ws, reply("ack", message_id, of=kind))
+                await self._ack(ws, message_id, kind)
                 self._broadcast_state()
             else:
                 apply_edit(self.lab, message)
                 self._after_edit(message_id)
-                await self._send(ws, reply("ack", message_id, of=kind))
+                await self._ack(ws, message_id, kind)
                 self._broadcast_state()
         except MuybridgeError as exc:  # the user's mistake, or a file that cannot be read
             self.errors_sent += 1
@@ -306,6 +306,11 @@ class LabServer:
             self.evolved.set_motion(g.motion)
         self._broadcast(reply("evolve_progress", None, generation=g.generation,
                               generations=g.generations, best=g.best, average=g.average))
+
+    async def _ack(self, ws: Any, message_id: int | None, kind: str) -> None:
+        # an ack answers a message by its id: one sent without an id gets none
+        if message_id is not None:
+            await self._send(ws, reply("ack", message_id, of=kind))
 
     @staticmethod
     async def _send(ws: Any, message: dict[str, Any]) -> None:

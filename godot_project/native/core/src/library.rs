@@ -900,11 +900,16 @@ fn read_gait(node: &Node, name: &str) -> DocResult<Gait> {
     let frs = &kinematics.froude;
     for i in 1..n {
         if frs[i] <= frs[i - 1] {
-            return Err(kin.at("froude")?.error(format!(
-                "[{i}] {} is not above {}: the table must ascend",
-                frs[i],
-                frs[i - 1]
-            )));
+            // the element is the place, as the Python reader names it
+            let at = kin.at("froude")?;
+            return Err(DocError::new(
+                format!("{}[{i}]", at.path),
+                format!(
+                    "{} is not above {}: the table must ascend",
+                    frs[i],
+                    frs[i - 1]
+                ),
+            ));
         }
     }
     Ok(Gait {

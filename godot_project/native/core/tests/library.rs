@@ -197,7 +197,7 @@ fn semantic_checks() {
     });
     starts(
         &e,
-        "lib.json: $.gaits.trot.kinematics.froude: [4] 1.8 is not above 1.8: the table must ascend",
+        "lib.json: $.gaits.trot.kinematics.froude[4]: 1.8 is not above 1.8: the table must ascend",
     );
     let e = error_of(|d| {
         d.pointer_mut("/gaits/trot/kinematics/stride_frequency")
@@ -264,4 +264,79 @@ fn file_errors() {
         .unwrap_err();
     assert_eq!(e.line, Some(3));
     assert!(e.to_string().starts_with("cut.json:3: invalid JSON"), "{e}");
+}
+
+/// RFC 6902 add / remove / replace / copy, what tests/vectors/library-reject.json uses.
+fn apply_patch(doc: &mut Value, patch: &[Value]) {
+    for op in patch {
+        let kind = op["op"].as_str().unwrap();
+        let path = op["path"].as_str().unwrap();
+        let value = if kind == "copy" {
+            doc.pointer(op["from"].as_str().unwrap()).unwrap().clone()
+        } else {
+            op.get("value").cloned().unwrap_or(Value::Null)
+        };
+        if path.is_empty() {
+            *doc = value;
+            continue;
+        }
+        let (parent, key) = path.rsplit_once('/').unwrap();
+        let key = key.replace("~1", "/").replace("~0", "~");
+        match doc.pointer_mut(parent).unwrap() {
+            Value::Array(items) => {
+                let k = if key == "-" {
+                    items.len()
+                } else {
+                    key.parse().unwrap()
+                };
+                match kind {
+                    "remove" => {
+                        items.remove(k);
+                    }
+                    "replace" => items[k] = value,
+                    _ => items.insert(k, value),
+                }
+            }
+            Value::Object(map) => {
+                if kind == "remove" {
+                    map.remove(&key);
+                } else {
+                    map.insert(key, value);
+                }
+            }
+            other => panic!("{path}: cannot patch inside {other}"),
+        }
+    }
+}
+
+#[test]
+fn the_shared_reject_vectors_are_refused_at_their_place() {
+    let vectors = vectors_library().with_file_name("library-reject.json");
+    let reject = muybridge_core::load_json_file(&vectors).unwrap();
+    let cases = reject["cases"].as_array().unwrap();
+    assert!(cases.len() >= 20);
+    for case in cases {
+        let name = case["name"].as_str().unwrap();
+        let mut d = doc();
+        apply_patch(&mut d, case["patch"].as_array().unwrap());
+        let err = match Library::from_value(&d, "lib.json") {
+            Ok(_) => panic!("{name}: the library loaded"),
+            Err(e) => e.to_string(),
+        };
+        let message = err.strip_prefix("lib.json: ").unwrap();
+        let place: String = message
+            .chars()
+            .take_while(|c| *c != ':' && *c != ' ')
+            .collect();
+        assert_eq!(place, case["where"].as_str().unwrap(), "{name}: {message}");
+        let phrases = reject["classes"][case["class"].as_str().unwrap()]["rust"]
+            .as_array()
+            .unwrap();
+        assert!(
+            phrases
+                .iter()
+                .any(|p| message.contains(p.as_str().unwrap())),
+            "{name}: {message} has none of {phrases:?}"
+        );
+    }
 }
