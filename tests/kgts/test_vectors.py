@@ -18,7 +18,9 @@ from muybridge.kgts.terrain import load_terrain
 from muybridge.model import DEFAULT_MODEL, load_skeleton
 from tests_helpers_json import assert_json_close
 
-FILES = sorted(p.relative_to(VECTORS_DIR).as_posix() for p in VECTORS_DIR.rglob("*.json"))
+# every generated vector; the hand-written reject vectors (library-reject.json) are not
+FILES = sorted(p.relative_to(VECTORS_DIR).as_posix() for p in VECTORS_DIR.rglob("*.json")
+               if not p.name.endswith("-reject.json"))
 
 
 @pytest.fixture(scope="module")

@@ -64,7 +64,9 @@ def run_on_ray(jobs: Sequence[Any], address: str, run: Callable[[Any], Any],
             try:
                 result, node = ray.get(ref)
             except ray.exceptions.RayTaskError as exc:  # the run itself failed: its error
-                raise exc.cause from None
+                if isinstance(exc.cause, BaseException):
+                    raise exc.cause from None
+                raise
             except ray.exceptions.RayError as exc:  # lost more often than MAX_RETRIES
                 raise MuybridgeError(f"{jobs[k].variant} seed {jobs[k].seed}: lost with its "
                                      f"node {MAX_RETRIES + 1} times ({type(exc).__name__})",

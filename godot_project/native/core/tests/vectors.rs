@@ -455,6 +455,9 @@ fn every_vector_file_is_replayed() {
             Library::load(&dir.join(name)).unwrap_or_else(|e| panic!("{e}"));
             continue;
         }
+        if doc["format"] == "muybridge-reject-vectors" {
+            continue; // hand-written malformed inputs: tests/library.rs replays them
+        }
         let kind = doc["kind"].as_str().unwrap_or("<none>").to_string();
         let v = vector(name);
         let keys = expected_keys(&v.doc);
