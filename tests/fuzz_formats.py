@@ -16,16 +16,25 @@ REPO = Path(__file__).resolve().parents[1]
 
 
 def _readers() -> dict[str, tuple[Path, str, Callable[[Path], object]]]:
+    from functools import cache
+
+    from muybridge.commands.map import parse_genome
     from muybridge.experiments.config import load_config
     from muybridge.export.library import read_library
     from muybridge.ge.checkpoint import load_checkpoint
     from muybridge.ge.grammar import load_grammar
+    from muybridge.ge.mapper import Mapper
     from muybridge.kgts.plan import read_plan
+    from muybridge.kgts.terrain import load_terrain
     from muybridge.midi.mapfile import read_map
     from muybridge.midi.session import read_session
     from muybridge.model.modelfile import parse_model_file
     from muybridge.motion.gaitfile import read_gait_blocks, read_gait_json_blocks
     from muybridge.sim.kd import load_kd
+
+    @cache
+    def grammar():  # the genome is mapped with the written motion grammar, as a run maps it
+        return load_grammar(REPO / "tests/fixtures/concatenating-written.bnf")
 
     return {  # name -> (example, suffix the reader expects, reader)
         "model": (REPO / "data/horse/dutch_warmblood.horse", ".horse", parse_model_file),
@@ -41,6 +50,10 @@ def _readers() -> dict[str, tuple[Path, str, Callable[[Path], object]]]:
         "midi": (REPO / "data/sessions/sweep-60s.mid", ".mid", lambda p: read_session(p)),
         "midi-map": (REPO / "godot_project/config/midi_map.json", ".json", read_map),
         "checkpoint": (REPO / "tests/fixtures/checkpoint.json", ".json", load_checkpoint),
+        "terrain": (REPO / "tests/vectors/inputs/hills.terrain.json", ".json", load_terrain),
+        # `muybridge map GRAMMAR --genome TEXT`: argv arrives decoded with surrogateescape
+        "genome": (REPO / "tests/fixtures/genome.txt", ".txt", lambda p: Mapper(grammar()).map(
+            parse_genome(p.read_bytes().decode("utf-8", "surrogateescape")))),
     }
 
 

@@ -22,15 +22,28 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.set_defaults(handler=run)
 
 
-def parse_genome(text: str) -> list[int]:
-    from ..errors import ConfigError
+MAX_GENOME_CODONS = 1_000_000  # far beyond any evolved genome (Table 8.1 starts at 200)
 
+
+def parse_genome(text: str) -> list[int]:
+    """Codons from `--genome` text: ASCII digits only (str.isdigit also takes '²' and Arabic
+    digits), each below the codon size, at most MAX_GENOME_CODONS of them."""
+    from ..errors import ConfigError
+    from ..ge.mapper import DEFAULT_CODON_SIZE
+
+    hint = "codons are non-negative integers, e.g. --genome 12,7,255"
     codons = []
     for item in text.replace(",", " ").split():
-        if not item.isdigit():
-            raise ConfigError(f"bad codon {item!r} in --genome",
-                              hint="codons are non-negative integers, e.g. --genome 12,7,255")
+        if not (item.isascii() and item.isdigit()) or len(item) > 10 \
+                or int(item) >= DEFAULT_CODON_SIZE:
+            shown = item if len(item) <= 24 else item[:21] + "..."
+            raise ConfigError(f"bad codon {shown!r} in --genome (a whole number 0 to "
+                              f"{DEFAULT_CODON_SIZE - 1})", hint=hint)
         codons.append(int(item))
+        if len(codons) > MAX_GENOME_CODONS:
+            raise ConfigError(f"--genome has more than {MAX_GENOME_CODONS} codons", hint=hint)
+    if not codons:
+        raise ConfigError("--genome has no codons", hint=hint)
     return codons
 
 
