@@ -85,6 +85,35 @@ def test_the_trunk_does_not_jolt(played):
     assert d2(pitch).max() < 5.0, d2(pitch).max()
 
 
+def test_the_legs_share_of_the_trunk_is_smooth(played):
+    """Part 1 (each limb's offset: touchdown value, settling on the stance's mean, the swing
+    blend) is smooth through touchdown and lift-off: sampled every quarter stage, the fore
+    and hind offsets' second difference stays under 0.5 cm per stage squared (it was 5-8.6
+    cm where each stance limb followed its motion data's hoof, which rises up to 20 cm
+    before the flagged lift-off, and the trot's trunk fell 4 cm in a frame at 60 fps)."""
+    kgts, planter, times, _ = played
+    step = 0.25
+    end = float(kgts.sample([times[-1]]).sigma[0])
+    frames = planter.frames_at_sigma(np.arange(0.0, end, step))
+    fore, hind, _ = planter.offsets(frames)
+    for name, a in (("fore", fore), ("hind", hind)):
+        d2 = np.abs(a[2:] - 2.0 * a[1:-1] + a[:-2]) / step**2
+        assert d2.max() < 0.005, (name, d2.max())
+
+
+def test_walk_and_trot_trunk_jolt_less_than_before(played):
+    """At 60 fps the walk's and trot's trunk height changes by under 3.5 cm per frame squared
+    (4.8 cm in the trot and 2.4 in the walk before part 1 took the stance's mean)."""
+    kgts, _, times, planted = played
+    fr = kgts.sample(times)
+    z = planted.root[:, 2, 3]
+    d2 = np.abs(z[2:] - 2.0 * z[1:-1] + z[:-2])
+    for g in ("walk", "trot"):
+        m = np.array([a == g and tr is None for a, tr in zip(fr.gait, fr.transition,
+                                                               strict=True)])[1:-1]
+        assert d2[m].max() < 0.035, (g, d2[m].max())
+
+
 def test_tucking_in_canter_and_gallop_only(played):
     kgts, _, times, planted = played
     fr = kgts.sample(times)

@@ -14,10 +14,17 @@ Per limb, its current cycle (a gait cycle or its transition cycle) runs from `st
    kinematic sole centre is above the ground with the trunk at its standing pose (the motion
    data's own hoof height), negated, plus the ground's height under the limb's first joint
    at rest (its shoulder or hip on the path: flat z = 0 by default, a terrain heightmap in
-   kgts/terrain.py), so the trunk climbs and pitches with a slope. Its offset d is that in
-   stance and, in swing, the smooth blend from e at lift-off to e at the cycle's end (the
-   ground term as now; the next touchdown's pose is the end of the current cycle's curves:
-   gait cycles are periodic, transitional curves end on the next gait's first value). Fore F
+   kgts/terrain.py), so the trunk climbs and pitches with a slope. Its offset d starts at
+   e at touchdown and settles (smoothstep over STANCE_SETTLE stages) on the stance's mean
+   e-bar (STANCE_SAMPLES midpoints of the stance), holds it to lift-off, and in swing blends
+   smoothly from e-bar to e at the cycle's end (the ground term as now; the next touchdown's
+   pose is the end of the current cycle's curves: gait cycles are periodic, transitional
+   curves end on the next gait's first value). So d is smooth (C1) through touchdown and
+   lift-off. Why the mean, not e itself: the motion data's hooves wander 5-10 cm within the
+   stance and rise up to 20 cm before the flagged lift-off (the trot seed at Fr 2), and a
+   trunk that followed them fell 4 cm in one frame at 60 fps and turned back up the next
+   (results/realism/README.md, "The trunk's jolts"); a loaded leg is what the planted solve
+   makes of it. Fore F
    and hind H offsets (means of left and right) set the heights of the shoulders and hips,
    hence the trunk's height and pitch; left L and right R the roll,
    about a line on the ground under the trunk (so hooves do not swing sideways). The gait's
@@ -31,8 +38,8 @@ Per limb, its current cycle (a gait cycle or its transition cycle) runs from `st
 3. Reach guard. A planted limb may not have to reach further than `reach` times its
    straightened length (first joint to hoof joint, the sole flat under it): where the trunk
    of part 1 would stretch a limb further, the shoulders (fore) or hips (hind) come down by
-   the largest shortfall of their two limbs; a second pass takes up what the first one's
-   pitch change moved. After lift-off a limb is held to its plant carried along with its
+   the largest shortfall of their two limbs; each of GUARD_PASSES passes takes up what the
+   one before's pitch change moved. After lift-off a limb is held to its plant carried along with its
    shoulder or hip since lift-off, its share fading over GUARD_RELEASE stages, so the trunk
    rises back smoothly. The plants themselves are taken with the unguarded trunk (the guard
    moves the trunk, never the plants), so they do not depend on each other.
@@ -283,6 +290,13 @@ def solve_limb(chain: LimbChain, base: tuple[np.ndarray, np.ndarray, np.ndarray]
 ABD_TOLERANCE = 1e-4
 #: stages after lift-off over which the reach guard lets go of a lifted limb (part 3)
 GUARD_RELEASE = 30.0
+#: part 1: the stance's mean sole height from this many midpoint samples, and the stages
+#: after touchdown over which a limb's offset settles on it from its touchdown value
+STANCE_SAMPLES = 8
+#: the reach guard's passes (two left a planted hind limb 1.6 mm beyond a 0.85 reach once
+#: part 1 took the stance's mean, tests/kgts/test_planting.py)
+GUARD_PASSES = 3
+STANCE_SETTLE = 12.0
 #: passes at most
 ABD_PASSES = 3
 #: the largest abduction either way (rad): a limb that would need more (its target level with
@@ -457,6 +471,13 @@ class Planter:
         _, _, (_, sz) = chain_points(chain, base, qc)
         return self.z_rest + sz
 
+    def _cycle_sole(self, chain: LimbChain, at: np.ndarray, now: np.ndarray, tuck: np.ndarray,
+                    end: bool = False) -> np.ndarray:
+        """The chain's kinematic sole-centre z, trunk standing, at stages `at` of the cycles
+        running at `now` (`end`: at their ends)."""
+        angles = self.kgts.limb_angles_at(chain.limb, at, now, end=end)
+        return self._sole_height_at_rest(chain, self._limb_q(chain.limb, angles), tuck)
+
     def pose(self, times: Sequence[float] | np.ndarray) -> PlantedFrames:
         """Planted poses at times (s)."""
         t = np.asarray(times, dtype=float).reshape(-1)
@@ -525,15 +546,17 @@ class Planter:
             gx, gy = self.ground_points[k]
             ground = self._ground(frames.root_x + gx, np.full(n, gy))
             c = ev[chain.limb]
-            now = self._sole_height_at_rest(chain, self._limb_q(chain.limb, frames.angles), tuck)
-            lift = self._sole_height_at_rest(chain, self._limb_q(
-                chain.limb, kg.limb_angles_at(chain.limb, c["lift"], frames.sigma)), tuck)
-            end = self._sole_height_at_rest(chain, self._limb_q(
-                chain.limb, kg.limb_angles_at(chain.limb, c["end"], frames.sigma, end=True)),
-                tuck)
-            swing = frames.sigma >= c["lift"]
+            span = c["lift"] - c["start"]
+            mean = sum(self._cycle_sole(chain, c["start"] + (j + 0.5) / STANCE_SAMPLES * span,
+                                        frames.sigma, tuck)
+                       for j in range(STANCE_SAMPLES)) / STANCE_SAMPLES
+            touch = self._cycle_sole(chain, c["start"], frames.sigma, tuck)
+            end = self._cycle_sole(chain, c["end"], frames.sigma, tuck, end=True)
+            settle = smoothstep((frames.sigma - c["start"])
+                                / np.maximum(np.minimum(STANCE_SETTLE, span), 1e-9))
             s = smoothstep((frames.sigma - c["lift"]) / np.maximum(c["end"] - c["lift"], 1e-9))
-            d[:, k] = ground - np.where(swing, lift + (end - lift) * s, now)
+            d[:, k] = ground - np.where(frames.sigma >= c["lift"], mean + (end - mean) * s,
+                                        touch + (mean - touch) * settle)
         up = self.flight(frames.sigma, ev)
         return (d[:, 0] + d[:, 1]) / 2 + up, (d[:, 2] + d[:, 3]) / 2 + up, trunk_c
 
@@ -643,8 +666,8 @@ class Planter:
                 on_path[swing, k, :2] += hips[swing, k] - hip_l
                 weight[swing, k] = 1.0 - smoothstep((frames.sigma[swing] - c["lift"][swing])
                                                     / GUARD_RELEASE)
-            # two passes: the second takes up what the first pass's pitch change moved
-            for _ in range(2):
+            # GUARD_PASSES passes: each takes up what the one before's pitch change moved
+            for _ in range(GUARD_PASSES):
                 down_f, down_h = self.reach_drops(self._to_world(root, frames.root_x), tuck,
                                                   on_path, weight)
                 fore, hind = fore - down_f, hind - down_h

@@ -206,6 +206,21 @@ const ABD_TOLERANCE: f64 = 1e-4;
 const ABD_PASSES: usize = 3;
 /// stages after lift-off over which the reach guard lets go of a lifted limb (`GUARD_RELEASE`)
 const GUARD_RELEASE: f64 = 30.0;
+/// Part 1: the stance's mean sole from this many midpoint samples, and the stages after
+/// touchdown over which a limb's offset settles on it (`STANCE_SAMPLES`, `STANCE_SETTLE`).
+const STANCE_SAMPLES: usize = 8;
+const STANCE_SETTLE: f64 = 12.0;
+/// The reach guard's passes (`GUARD_PASSES`).
+const GUARD_PASSES: usize = 3;
+
+/// A limb cycle's kinematic soles (`Cycle::soles`): (x, z) at touchdown, the stance's mean,
+/// and at the cycle's end.
+#[derive(Debug, Clone, Copy, Default)]
+struct CycleSoles {
+    touch: (f64, f64),
+    mean: (f64, f64),
+    end: (f64, f64),
+}
 /// The largest abduction either way (rad; `ABD_LIMIT`).
 const ABD_LIMIT: f64 = 30.0 * std::f64::consts::PI / 180.0;
 
@@ -363,10 +378,10 @@ struct Cycle {
     plant: Vec3,
     lift: f64,
     end: f64,
-    /// the limb's kinematic sole at lift-off and at the cycle's end, in the frame of its
-    /// first joint with its trunk segment unturned (constant over the cycle)
-    lift_sole: (f64, f64),
-    end_sole: (f64, f64),
+    /// the limb's kinematic soles at touchdown, the stance's mean (`STANCE_SAMPLES`) and at
+    /// the cycle's end, in the frame of its first joint with its trunk segment unturned
+    /// (constant over the cycle)
+    soles: CycleSoles,
     /// its first joint's ground-plane position at lift-off, the trunk unguarded (the reach
     /// guard's hold on a lifted limb), once the cycle has lifted
     hip_lift: Option<[f64; 2]>,
@@ -569,63 +584,67 @@ impl Planter {
         }
     }
 
-    fn sole_height_at_rest(&self, k: usize, angles: &[f64; 21], tuck: f64) -> f64 {
-        let mut q = [0.0; 8];
-        let n = self.chains[k].rest.len();
-        self.limb_q(k, angles, &mut q[..n]);
-        let mut joints = [(0.0, 0.0); 8];
-        let (_, (_, sz)) = chain_points(
-            &self.chains[k],
-            self.root_in_thoracic(k, tuck),
-            &q[..n],
-            &mut joints[..n],
-        );
-        self.z_rest + sz
-    }
-
-    /// (fore, hind) offsets of the shoulders and hips at stage `sigma` with the KGTS's
-    /// angles `angles` there, and the gait's trunk curves `tc` [heave, pitch, roll, tuck];
-    /// `sole_z`: the limbs' kinematic sole heights there (in their trunk segments' frames),
-    /// where the caller has them.
-    #[allow(clippy::too_many_arguments)]
+    /// (fore, hind) offsets of the shoulders and hips at stage `sigma` with the gait's trunk
+    /// curves `tc` [heave, pitch, roll, tuck] (`offsets`: each limb's from its cycle's soles,
+    /// the cached ones where `cached`).
     fn offsets(
         &self,
         kg: &Kgts,
         sigma: f64,
         root_x: f64,
-        angles: &[f64; 21],
         tc: [f64; 4],
         cached: bool,
-        sole_z: Option<&[f64; 4]>,
     ) -> (f64, f64, [f64; 4]) {
         let tuck = tc[3].to_radians();
         let mut d = [0.0; 4];
         for (k, dk) in d.iter_mut().enumerate() {
-            let (_, lift, end) = kg.limb_cycle(k, sigma);
+            let (start, lift, end) = kg.limb_cycle(k, sigma);
+            let soles = match (cached, self.cache[k]) {
+                (true, Some(c)) => c.soles,
+                _ => self.cycle_soles(kg, k, (start, lift, end), sigma),
+            };
+            let (_, bz, a) = self.root_in_thoracic(k, tuck);
+            let e = |(x, z): (f64, f64)| self.z_rest + (bz + rot(a, x, z).1);
+            let e_mean = e(soles.mean);
             let h = if sigma >= lift {
-                let (lift_sole, end_sole) = match (cached, self.cache[k]) {
-                    (true, Some(c)) => (c.lift_sole, c.end_sole),
-                    _ => (
-                        self.cycle_sole(kg, k, lift, sigma, false),
-                        self.cycle_sole(kg, k, end, sigma, true),
-                    ),
-                };
-                let (_, bz, a) = self.root_in_thoracic(k, tuck);
-                let e_lift = self.z_rest + (bz + rot(a, lift_sole.0, lift_sole.1).1);
-                let e_end = self.z_rest + (bz + rot(a, end_sole.0, end_sole.1).1);
+                let e_end = e(soles.end);
                 let s = smoothstep((sigma - lift) / (end - lift).max(1e-9));
-                e_lift + (e_end - e_lift) * s
+                e_mean + (e_end - e_mean) * s
             } else {
-                match sole_z {
-                    Some(z) => self.z_rest + z[k],
-                    None => self.sole_height_at_rest(k, angles, tuck),
-                }
+                let e_touch = e(soles.touch);
+                let settle =
+                    smoothstep((sigma - start) / STANCE_SETTLE.min(lift - start).max(1e-9));
+                e_touch + (e_mean - e_touch) * settle
             };
             let (gx, gy) = self.ground_points[k];
             *dk = self.ground_at(kg, root_x + gx, gy) - h;
         }
         let up = self.flight(kg, sigma);
         ((d[0] + d[1]) / 2.0 + up, (d[2] + d[3]) / 2.0 + up, tc)
+    }
+
+    /// Limb k's soles of the cycle (start, lift, end) running at `now` (`CycleSoles`).
+    fn cycle_soles(
+        &self,
+        kg: &Kgts,
+        k: usize,
+        (start, lift, end): (f64, f64, f64),
+        now: f64,
+    ) -> CycleSoles {
+        let span = lift - start;
+        let (mut x, mut z) = (0.0, 0.0);
+        for j in 0..STANCE_SAMPLES {
+            let at = start + (j as f64 + 0.5) / STANCE_SAMPLES as f64 * span;
+            let p = self.cycle_sole(kg, k, at, now, false);
+            x += p.0;
+            z += p.1;
+        }
+        let m = STANCE_SAMPLES as f64;
+        CycleSoles {
+            touch: self.cycle_sole(kg, k, start, now, false),
+            mean: (x / m, z / m),
+            end: self.cycle_sole(kg, k, end, now, true),
+        }
     }
 
     /// Limb k's kinematic sole at stage `at` of the cycle running at `now` (`end`: at its
@@ -688,12 +707,10 @@ impl Planter {
         &self,
         kg: &Kgts,
         sigma: f64,
-        angles: &[f64; 21],
         root_x: f64,
         lean: f64,
     ) -> (Mat3, Vec3, f64, f64, f64, f64) {
-        let (fore, hind, tc) =
-            self.offsets(kg, sigma, root_x, angles, kg.trunk_at(sigma), false, None);
+        let (fore, hind, tc) = self.offsets(kg, sigma, root_x, kg.trunk_at(sigma), false);
         self.trunk_from(fore, hind, &tc, root_x, lean)
     }
 
@@ -797,14 +814,10 @@ impl Planter {
 
     /// The unguarded trunk (track frame: rotation, origin, tuck) at a past stage `sigma`.
     fn free_trunk_at(&self, kg: &Kgts, sigma: f64) -> (Mat3, Vec3, f64) {
-        let mut at = [0.0; 21];
-        for limb in 0..4 {
-            kg.limb_angles_at(limb, sigma, sigma, false, &mut at);
-        }
         let t = kg.time_of(sigma);
         let x = kg.root_x_at(t);
         let lean = self.lean_at(kg, x, kg.velocity_at(t));
-        let (r, p, _, _, _, tuck) = self.trunk(kg, sigma, &at, x, lean);
+        let (r, p, _, _, _, tuck) = self.trunk(kg, sigma, x, lean);
         (r, p, tuck)
     }
 
@@ -846,8 +859,7 @@ impl Planter {
                         },
                         lift,
                         end,
-                        lift_sole: self.cycle_sole(kg, k, lift, sigma, false),
-                        end_sole: self.cycle_sole(kg, k, end, sigma, true),
+                        soles: self.cycle_soles(kg, k, (start, lift, end), sigma),
                         hip_lift: None,
                     };
                     self.cache[k] = Some(c);
@@ -861,15 +873,13 @@ impl Planter {
         let tuck = tc[3].to_radians();
         let mut kin = [([(0.0, 0.0); 8], (0.0, (0.0, 0.0))); 4];
         let mut qcs = [[0.0; 8]; 4];
-        let mut sole_z = [0.0; 4];
         for k in 0..4 {
             let n = self.chains[k].rest.len();
             self.limb_q(k, angles, &mut qcs[k][..n]);
             let base = self.root_in_thoracic(k, tuck);
             kin[k].1 = chain_points(&self.chains[k], base, &qcs[k][..n], &mut kin[k].0[..n]);
-            sole_z[k] = kin[k].1 .1 .1;
         }
-        let (fore, hind, tc) = self.offsets(kg, sigma, root_x, angles, tc, true, Some(&sole_z));
+        let (fore, hind, tc) = self.offsets(kg, sigma, root_x, tc, true);
         let path = kg.path();
         let lean = self.lean_at(kg, root_x, velocity);
         let free = self.trunk_from(fore, hind, &tc, root_x, lean);
@@ -905,10 +915,10 @@ impl Planter {
                 held[k][1] += now[1] - hip_lift[1];
                 *wk = 1.0 - smoothstep((sigma - lift) / GUARD_RELEASE);
             }
-            // two passes: the second takes up what the first pass's pitch change moved
+            // GUARD_PASSES passes: each takes up what the one before's pitch change moved
             let (mut f, mut h) = (fore, hind);
             let mut t = free;
-            for _ in 0..2 {
+            for _ in 0..GUARD_PASSES {
                 let (wr, wp) = self.to_world(kg, &t.0, t.1, root_x);
                 let (down_f, down_h) = self.reach_drops(&wr, wp, t.5, &held, &weight, st.reach);
                 f -= down_f;
