@@ -586,21 +586,15 @@ impl Planter {
 
     /// (fore, hind) offsets of the shoulders and hips at stage `sigma` with the gait's trunk
     /// curves `tc` [heave, pitch, roll, tuck] (`offsets`: each limb's from its cycle's soles,
-    /// the cached ones where `cached`).
-    fn offsets(
-        &self,
-        kg: &Kgts,
-        sigma: f64,
-        root_x: f64,
-        tc: [f64; 4],
-        cached: bool,
-    ) -> (f64, f64, [f64; 4]) {
+    /// the cached ones where the cache holds that cycle: a past stage's plant reads the
+    /// other limbs' current cycles from it).
+    fn offsets(&self, kg: &Kgts, sigma: f64, root_x: f64, tc: [f64; 4]) -> (f64, f64, [f64; 4]) {
         let tuck = tc[3].to_radians();
         let mut d = [0.0; 4];
         for (k, dk) in d.iter_mut().enumerate() {
             let (start, lift, end) = kg.limb_cycle(k, sigma);
-            let soles = match (cached, self.cache[k]) {
-                (true, Some(c)) => c.soles,
+            let soles = match self.cache[k] {
+                Some(c) if c.start == start && c.lift == lift && c.end == end => c.soles,
                 _ => self.cycle_soles(kg, k, (start, lift, end), sigma),
             };
             let (_, bz, a) = self.root_in_thoracic(k, tuck);
@@ -710,7 +704,7 @@ impl Planter {
         root_x: f64,
         lean: f64,
     ) -> (Mat3, Vec3, f64, f64, f64, f64) {
-        let (fore, hind, tc) = self.offsets(kg, sigma, root_x, kg.trunk_at(sigma), false);
+        let (fore, hind, tc) = self.offsets(kg, sigma, root_x, kg.trunk_at(sigma));
         self.trunk_from(fore, hind, &tc, root_x, lean)
     }
 
@@ -879,7 +873,7 @@ impl Planter {
             let base = self.root_in_thoracic(k, tuck);
             kin[k].1 = chain_points(&self.chains[k], base, &qcs[k][..n], &mut kin[k].0[..n]);
         }
-        let (fore, hind, tc) = self.offsets(kg, sigma, root_x, tc, true);
+        let (fore, hind, tc) = self.offsets(kg, sigma, root_x, tc);
         let path = kg.path();
         let lean = self.lean_at(kg, root_x, velocity);
         let free = self.trunk_from(fore, hind, &tc, root_x, lean);
