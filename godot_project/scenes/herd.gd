@@ -7,6 +7,11 @@
 ## one MultiMesh per bone from `get_bone_world_buffer`. All horses move at one speed, so the
 ## herd keeps its formation: each morphology trots at the Froude number that speed means for its
 ## hip height (Fr = v^2 / (g h), eq 4.2), the smaller horses at a higher one.
+##
+## Routes: straight down the field, a seeded wander, or a Path3D followed by pure pursuit. Every
+## horse gets the same heading control each frame, so each path is the others' moved and the
+## formation keeps its shape (no two horses meet); the horses' time offsets are whole steering
+## steps so that a command bends every path at the same instant (docs/kgts-runtime.md §10).
 extends Node3D
 
 @export_file("*.json") var manifest_path := "res://data/herd/herd.json"
@@ -17,9 +22,20 @@ extends Node3D
 @export var follow_camera := true
 ## open ground: a terrain file (`muybridge terrain`) every horse plants on; "" the flat field
 @export_file("*.json") var terrain_path := ""
+## how the herd moves: "straight", "wander" (a smooth heading drift from `wander_seed`) or
+## "path" (follows the Path3D `route_path`)
+@export_enum("straight", "wander", "path") var route := "straight"
+@export var route_path: NodePath
+@export var wander_seed := 1
+## the wander's strongest heading control (1: full lock at the herd's speed)
+@export_range(0.0, 1.0) var wander_strength := 0.6
 
 const TerrainTiles := preload("res://game/terrain_tiles.gd")
 const TROT_FROUDE := Vector2(1.55, 2.45)  # inside Table 4.1's trot range (1.51, 2.5]
+## the library's `kgts.steering.step` (s): heading breakpoints fall on each clock's multiples
+const STEER_STEP := 0.1
+## metres ahead on the route path that the herd's centre aims at (pure pursuit)
+const PATH_LOOKAHEAD := 10.0
 
 var error := ""
 var terrain: Object = null  # KgtsTerrain, when terrain_path is set
@@ -27,6 +43,8 @@ var _tiles: Node3D
 var speed := 0.0
 var _members: Array[Dictionary] = []
 var _time := 0.0
+var _wander := PackedFloat64Array()  # two sines' angular frequencies and phases
+var _steer := 0.0
 
 @onready var _camera: Camera3D = $Camera3D
 @onready var _label: Label = $HUD/Status
@@ -38,8 +56,17 @@ func _ready() -> void:
 		printerr("herd.gd: %s" % error)
 		set_process(false)
 		return
+	var route_arg := _user_option("--route")
+	if route_arg != "":
+		route = route_arg
 	_label.text = summary()
 	_place_camera()
+
+
+static func _user_option(name: String) -> String:
+	var args := OS.get_cmdline_user_args()
+	var i := args.find(name)
+	return args[i + 1] if i >= 0 and i + 1 < args.size() else ""
 
 
 ## Loads the manifest and spawns every morphology; false (and `error`) on failure.
@@ -76,6 +103,11 @@ func load_herd(path: String) -> bool:
 	speed = sqrt(froude * gravity * tallest)
 	var rng := RandomNumberGenerator.new()
 	rng.seed = 9  # the formation is the same on every run
+	var wander_rng := RandomNumberGenerator.new()
+	wander_rng.seed = wander_seed
+	_wander = PackedFloat64Array([wander_rng.randf_range(0.12, 0.25),
+		wander_rng.randf_range(0.0, TAU), wander_rng.randf_range(0.3, 0.5),
+		wander_rng.randf_range(0.0, TAU)])
 	var slot := 0
 	var total := 0
 	for m in doc["members"]:
@@ -110,7 +142,7 @@ func _spawn_member(m: Dictionary, base_dir: String, gravity: float,
 	var yaws := PackedFloat64Array()
 	for k in count:
 		froudes.append(fr)
-		offsets.append(rng.randf_range(0.0, 1.5))
+		offsets.append(snappedf(rng.randf_range(0.0, 1.5), STEER_STEP))
 		# interleave the morphologies through the formation: slot s of the whole herd
 		var s := _interleaved_slot(first_slot + k, total)
 		var col := s % columns
@@ -118,7 +150,15 @@ func _spawn_member(m: Dictionary, base_dir: String, gravity: float,
 		origins.append(Vector3((col - (columns - 1) * 0.5) * lateral_spacing
 				+ rng.randf_range(-0.3, 0.3), 0.0, rank * rank_spacing + rng.randf_range(-0.6, 0.6)))
 		yaws.append(0.0)
-	if not herd.spawn(froudes, offsets) or not herd.set_placements(origins, yaws) \
+	if not herd.spawn(froudes, offsets):
+		error = "member %s: %s" % [m["name"], herd.last_error()]
+		return {}
+	# each horse's time offset has carried it forward along its track: its slot is where it
+	# is now, not where its track starts (else horses of one rank overlap, 12 cm apart)
+	var travelled: PackedFloat64Array = herd.get_root_x()
+	for k in count:
+		origins[k].z += travelled[k]
+	if not herd.set_placements(origins, yaws) \
 			or (terrain != null and not herd.set_terrain(terrain)):
 		error = "member %s: %s" % [m["name"], herd.last_error()]
 		return {}
@@ -208,16 +248,60 @@ func _process(delta: float) -> void:
 	step(delta)
 
 
-## Advances every horse by dt seconds and redraws them.
+## Advances every horse by dt seconds (all given the route's heading control) and redraws them.
 func step(dt: float) -> void:
+	_steer = route_steer()
 	_time += dt
 	for m in _members:
+		m["herd"].set_steer_all(_steer)
 		m["herd"].advance(dt)
 		_update_member(m)
 	if _tiles != null:
-		_tiles.follow(Vector3(0.0, 0.0, -herd_position()))
+		_tiles.follow(herd_centre())
 	if follow_camera:
 		_place_camera()
+
+
+## The heading control (-1 full right .. 1 full left) the route asks of every horse now.
+func route_steer() -> float:
+	if route == "wander":
+		return wander_strength * (0.65 * sin(_wander[0] * _time + _wander[1])
+			+ 0.35 * sin(_wander[2] * _time + _wander[3]))
+	if route == "path":
+		var path := get_node_or_null(route_path) as Path3D
+		if path == null or path.curve == null or path.curve.get_baked_length() <= 0.0:
+			return 0.0
+		var centre := herd_centre()
+		var curve := path.curve
+		var along := curve.get_closest_offset(path.to_local(centre)) + PATH_LOOKAHEAD
+		if path.curve.closed:
+			along = fmod(along, curve.get_baked_length())
+		var target := path.to_global(curve.sample_baked(along))
+		var want := atan2(-(target.x - centre.x), -(target.z - centre.z))
+		return clampf(2.0 * wrapf(want - herd_heading(), -PI, PI), -1.0, 1.0)
+	return 0.0
+
+
+## The mean of every horse's ground point (world).
+func herd_centre() -> Vector3:
+	var sum := Vector3.ZERO
+	var n := 0
+	for m in _members:
+		for p in m["herd"].get_ground_positions():
+			sum += p
+			n += 1
+	return sum / maxf(1.0, float(n))
+
+
+## The herd's mean heading (radians about +Y, 0 facing -Z).
+func herd_heading() -> float:
+	var s := 0.0
+	var c := 0.0
+	for m in _members:
+		for yaw in m["herd"].get_headings():
+			s += sin(yaw)
+			c += cos(yaw)
+	return atan2(s, c)
 
 
 func _update_member(m: Dictionary) -> void:
@@ -226,26 +310,13 @@ func _update_member(m: Dictionary) -> void:
 		meshes[i].multimesh.buffer = m["herd"].get_bone_world_buffer(i)
 
 
-## The herd's centre along its heading (Godot -Z), m.
-func herd_position() -> float:
-	var sum := 0.0
-	var n := 0
-	for m in _members:
-		for x in m["herd"].get_root_x():
-			sum += x
-			n += 1
-	return sum / maxf(1.0, float(n))
-
-
+## The camera beside and ahead of the herd's centre, turning with its heading.
 func _place_camera() -> void:
-	var ranks := 0.0
-	for m in _members:
-		ranks += float(m["count"])
-	var depth := ceilf(ranks / 4.0) * rank_spacing
-	var centre := Vector3(0.0, 0.9, depth * 0.5 - herd_position())
+	var centre := herd_centre() + Vector3(0.0, 0.9, 0.0)
 	if terrain != null:
-		centre.y += terrain.height_at(centre)
-	_camera.look_at_from_position(centre + Vector3(16.0, 6.5, -6.0), centre)
+		centre.y = terrain.height_at(centre) + 0.9
+	var offset := Vector3(16.0, 6.5, -6.0).rotated(Vector3.UP, herd_heading())
+	_camera.look_at_from_position(centre + offset, centre)
 
 
 func horse_count() -> int:
@@ -264,5 +335,5 @@ func summary() -> String:
 	for m in _members:
 		parts.append("%s x%d (hip %.2f m, %.0f kg, Fr %.2f)" % [m["label"], m["count"],
 			m["hip_height"], m["mass"], m["froude"]])
-	return "Herd: %d horses, %d morphologies, trotting at %.2f m/s\n%s" % [horse_count(),
-		_members.size(), speed, "\n".join(parts)]
+	return "Herd: %d horses, %d morphologies, trotting at %.2f m/s (route: %s)\n%s" % [
+		horse_count(), _members.size(), speed, route, "\n".join(parts)]

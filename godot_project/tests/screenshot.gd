@@ -2,7 +2,7 @@
 ## and, for the game scene, when it shows an error or the horse is not in the picture.
 ##   xvfb-run godot4 --rendering-driver opengl3 --path godot_project -s res://tests/screenshot.gd \
 ##       -- --out FILE.png [--scene res://scenes/main.tscn] [--frames 10] [--froude 2.0]
-##       [--seconds 4.0] [--terrain res://data/hills.terrain.json]
+##       [--seconds 4.0] [--terrain res://data/hills.terrain.json] [--route wander]
 ## The game runs at a fixed 1/60 s step for --seconds of KGTS time at --froude (a trot by
 ## default) before the shot. (Not under --headless: that renders nothing.) Exit 0: saved and
 ## fine; 1: blank, an error on screen, or no horse in view; 2: usage or load failure.
@@ -44,8 +44,16 @@ func _run() -> void:
 		scene.options = o
 	if "terrain_path" in scene:  # the herd on open ground
 		scene.terrain_path = _option(args, "--terrain", "")
+	if "route" in scene:  # the herd's route: straight, wander or path
+		scene.route = _option(args, "--route", "straight")
 	root.add_child(scene)
 	current_scene = scene
+	if "route" in scene and not game:
+		# the herd, stepped at 1/60 s for --seconds before the shot (a wander has turned)
+		scene.set_process(false)
+		for i in int(float(_option(args, "--seconds", "0")) * 60.0):
+			scene.step(1.0 / 60.0)
+		scene.set_process(true)
 	# a few frames for the scene to enter the tree, shaders to compile and shadows to settle;
 	# the game: KGTS time to get the horse moving
 	var frames := warmup

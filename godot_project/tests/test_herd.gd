@@ -133,3 +133,92 @@ func test_the_herd_plants_on_the_hills() -> void:
 	check(ground.max() - ground.min() > 0.2, "the herd went over hills: ground %.2f .. %.2f m" % [ground.min(), ground.max()])
 	check(above.min() > 0.0 and above.max() - above.min() < 0.05,
 		"planted hoof joints %.3f .. %.3f m above the hills" % [above.min(), above.max()])
+
+
+## Every distance between two horses (ground points, metres), horse-major over the members.
+func _distances(scene: Node) -> PackedFloat64Array:
+	var points := PackedVector3Array()
+	for m in scene.morphologies():
+		points.append_array(m["herd"].get_ground_positions())
+	var out := PackedFloat64Array()
+	for i in points.size():
+		for j in range(i + 1, points.size()):
+			var d := points[i] - points[j]
+			out.append(Vector2(d.x, d.z).length())
+	return out
+
+
+## Wandering: the herd turns this way and that (the same heading control for every horse), and
+## no two horses come closer than they started: the formation moves as one body.
+func test_the_herd_wanders_without_running_into_itself() -> void:
+	var scene := _herd()
+	if scene == null:
+		return
+	scene.route = "wander"
+	var start := _distances(scene)
+	var lo := INF
+	var hi := -INF
+	var worst := 0.0
+	var closest := INF
+	for i in 25 * 30:
+		scene.step(1.0 / 30.0)
+		var yaw: float = scene.herd_heading()
+		lo = minf(lo, yaw)
+		hi = maxf(hi, yaw)
+		if i % 15 == 14:
+			var now := _distances(scene)
+			for k in now.size():
+				worst = maxf(worst, absf(now[k] - start[k]))
+				closest = minf(closest, now[k])
+	check(hi - lo > deg_to_rad(60.0), "the wander turned only %.0f degrees" % rad_to_deg(hi - lo))
+	check(lo < -deg_to_rad(10.0) or hi > deg_to_rad(10.0), "it never left the straight")
+	var start_min := INF
+	for d in start:
+		start_min = minf(start_min, d)
+	# the lean shifts each trunk sideways by its heave times the roll's sine: a few cm
+	print("herd wander: turned over %.0f degrees in 25 s; distances changed by at most %.3f m, closest %.2f m (start %.2f)" % [
+		rad_to_deg(hi - lo), worst, closest, start_min])
+	check(worst < 0.1, "a distance between two horses changed by %.3f m" % worst)
+	check(closest > start_min - 0.1, "two horses came within %.2f m" % closest)
+	# and none overlap to begin with: each slot is where its horse is after its time offset
+	check(start_min > 1.5, "two horses start %.2f m apart" % start_min)
+
+
+## A route path: the herd's centre follows a closed Path3D (a 40 m circle) by pure pursuit.
+func test_the_herd_follows_a_path() -> void:
+	var packed := load(SCENE) as PackedScene
+	var scene := packed.instantiate()
+	scene.follow_camera = false
+	var path := Path3D.new()
+	path.name = "Route"
+	var curve := Curve3D.new()
+	var r := 40.0
+	for k in 48:
+		var a := TAU * k / 48.0
+		# a circle through the start (0, 0, 0) heading -Z, centred at (-40, 0, 0)
+		curve.add_point(Vector3(-r + r * cos(a), 0.0, -r * sin(a)))
+	curve.closed = true
+	path.curve = curve
+	scene.add_child(path)
+	scene.route = "path"
+	scene.route_path = NodePath("Route")
+	add_child(scene)
+	if not check(scene.error == "", "herd failed to load: %s" % scene.error):
+		return
+	scene.set_process(false)
+	var turned := 0.0
+	var last: float = scene.herd_heading()
+	var far := 0.0
+	for i in 40 * 30:
+		scene.step(1.0 / 30.0)
+		var yaw: float = scene.herd_heading()
+		turned += wrapf(yaw - last, -PI, PI)
+		last = yaw
+		if i > 10 * 30:  # once it has come onto the circle
+			var c: Vector3 = scene.herd_centre()
+			far = maxf(far, absf(Vector2(c.x + r, c.z).length() - r))
+	# 40 s at ~4.9 m/s is ~196 m: more than three-quarters of the 251 m circle, turning left
+	print("herd path: turned %.0f degrees in 40 s, centre within %.2f m of the 40 m circle" % [
+		rad_to_deg(turned), far])
+	check(turned > deg_to_rad(200.0), "turned %.0f degrees along the circle" % rad_to_deg(turned))
+	check(far < 3.0, "the herd's centre strayed %.2f m from the path" % far)

@@ -180,6 +180,35 @@ impl Herd {
         h.input(Input::Froude(froude))
     }
 
+    /// Horse i's heading control (-1 full right .. 1 full left, `Input::Steer`).
+    pub fn set_steer(&mut self, i: usize, command: f64) -> Result<(), String> {
+        let n = self.horses.len();
+        let h = self
+            .horses
+            .get_mut(i)
+            .ok_or_else(|| format!("no horse {i} (the herd has {n})"))?;
+        h.input(Input::Steer(command))
+    }
+
+    /// Every horse's ground point under its trunk's origin and its heading, in the world
+    /// (Godot frame: position, yaw about +Y, 0 facing -Z), through its placement.
+    pub fn ground_poses(&self) -> Vec<(Vec3, f64)> {
+        self.planted
+            .iter()
+            .zip(&self.placements)
+            .map(|(p, &(origin, yaw))| {
+                let v = to_godot([p.root_pos[0], p.root_pos[1], 0.0]);
+                let (s, c) = yaw.sin_cos();
+                let pos = [
+                    origin[0] + c * v[0] + s * v[2],
+                    origin[1] + v[1],
+                    origin[2] - s * v[0] + c * v[2],
+                ];
+                (pos, yaw + p.heading.to_radians())
+            })
+            .collect()
+    }
+
     pub fn set_placements(&mut self, origins: &[Vec3], yaws: &[f64]) -> Result<(), String> {
         let n = self.horses.len();
         if origins.len() != n || yaws.len() != n {

@@ -477,3 +477,61 @@ fn a_herd_split_over_threads_plants_as_one_horse_alone() {
         assert_eq!(one.planted()[0], herd.planted()[i], "horse {i} planted");
     }
 }
+
+#[test]
+fn a_herd_steered_as_one_keeps_its_formation() {
+    // every horse at one speed gets the same heading control: each path is the others' moved,
+    // so the distances between them hold (the herd scene's routes rely on it) while they turn.
+    // Their time offsets are whole steering steps (0.1 s), so that a command bends every
+    // path at the same instant (breakpoints fall on each clock's multiples of the step)
+    let lib = lib();
+    let n = 9;
+    let froudes = vec![2.0; n];
+    let offsets: Vec<f64> = (0..n).map(|i| ((i * 7) % 15) as f64 * 0.1).collect();
+    let mut herd = Herd::new(lib.clone());
+    herd.spawn(&froudes, &offsets).unwrap();
+    let origins: Vec<[f64; 3]> = (0..n)
+        .map(|i| [2.4 * (i % 3) as f64, 0.0, 3.6 * (i / 3) as f64])
+        .collect();
+    herd.set_placements(&origins, &vec![0.0; n]).unwrap();
+    let dist = |p: &[([f64; 3], f64)], i: usize, j: usize| {
+        let (a, b) = (p[i].0, p[j].0);
+        ((a[0] - b[0]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+    };
+    let start = herd.ground_poses();
+    let mut worst: f64 = 0.0;
+    for frame in 0..600 {
+        let command = if frame < 240 {
+            1.0
+        } else if frame < 420 {
+            -0.6
+        } else {
+            0.0
+        };
+        for i in 0..n {
+            herd.set_steer(i, command).unwrap();
+        }
+        herd.advance(1.0 / 60.0).unwrap();
+        let now = herd.ground_poses();
+        for i in 0..n {
+            for j in i + 1..n {
+                worst = worst.max((dist(&now, i, j) - dist(&start, i, j)).abs());
+            }
+        }
+        if frame == 239 {
+            // full left for 4 s at the trot: turned well past 45 degrees, every horse alike
+            for p in &now {
+                assert!(p.1 > 45f64.to_radians(), "heading {}", p.1.to_degrees());
+                assert!(
+                    (p.1 - now[0].1).abs() < 0.05,
+                    "headings {} {}",
+                    p.1,
+                    now[0].1
+                );
+            }
+        }
+    }
+    // within 5 cm: the lean moves each trunk sideways by its heave times the roll's sine (2.5 cm)
+    assert!(worst < 0.05, "a distance changed by {worst} m");
+    assert!(herd.set_steer(n, 0.0).is_err());
+}

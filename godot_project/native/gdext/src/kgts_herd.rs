@@ -191,6 +191,49 @@ impl KgtsHerd {
         })
     }
 
+    /// The heading control of one horse (-1 full right .. 1 full left).
+    #[func]
+    fn set_steer(&mut self, index: i64, command: f64) -> bool {
+        if index < 0 {
+            return self.result(Err(format!("no horse {index}")));
+        }
+        self.with(|h| h.set_steer(index as usize, command))
+    }
+
+    /// The same heading control for every horse: a formation keeps its shape (each path is
+    /// the others' moved), so a herd steered this way never runs into itself.
+    #[func]
+    fn set_steer_all(&mut self, command: f64) -> bool {
+        self.with(|h| (0..h.len()).try_for_each(|i| h.set_steer(i, command)))
+    }
+
+    /// Each horse's ground point under its trunk (world, through its placement).
+    #[func]
+    fn get_ground_positions(&self) -> PackedVector3Array {
+        let poses = self
+            .herd
+            .as_ref()
+            .map(|h| h.ground_poses())
+            .unwrap_or_default();
+        let v: Vec<Vector3> = poses
+            .iter()
+            .map(|(p, _)| Vector3::new(p[0] as f32, p[1] as f32, p[2] as f32))
+            .collect();
+        PackedVector3Array::from(v.as_slice())
+    }
+
+    /// Each horse's heading (radians about +Y, 0 facing -Z).
+    #[func]
+    fn get_headings(&self) -> PackedFloat64Array {
+        let poses = self
+            .herd
+            .as_ref()
+            .map(|h| h.ground_poses())
+            .unwrap_or_default();
+        let v: Vec<f64> = poses.iter().map(|&(_, yaw)| yaw).collect();
+        PackedFloat64Array::from(v.as_slice())
+    }
+
     #[func]
     fn set_placements(&mut self, origins: PackedVector3Array, yaws: PackedFloat64Array) -> bool {
         let o: Vec<[f64; 3]> = origins
