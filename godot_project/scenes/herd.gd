@@ -44,7 +44,6 @@ var speed := 0.0
 var _members: Array[Dictionary] = []
 var _time := 0.0
 var _wander := PackedFloat64Array()  # two sines' angular frequencies and phases
-var _steer := 0.0
 
 @onready var _camera: Camera3D = $Camera3D
 @onready var _label: Label = $HUD/Status
@@ -250,10 +249,10 @@ func _process(delta: float) -> void:
 
 ## Advances every horse by dt seconds (all given the route's heading control) and redraws them.
 func step(dt: float) -> void:
-	_steer = route_steer()
+	var command := route_steer()
 	_time += dt
 	for m in _members:
-		m["herd"].set_steer_all(_steer)
+		m["herd"].set_steer_all(command)
 		m["herd"].advance(dt)
 		_update_member(m)
 	if _tiles != null:

@@ -39,9 +39,9 @@ Per limb, its current cycle (a gait cycle or its transition cycle) runs from `st
    straightened length (first joint to hoof joint, the sole flat under it): where the trunk
    of part 1 would stretch a limb further, the shoulders (fore) or hips (hind) come down by
    the largest shortfall of their two limbs; each of GUARD_PASSES passes takes up what the
-   one before's pitch change moved. After lift-off a limb is held to its plant carried along with its
-   shoulder or hip since lift-off, its share fading over GUARD_RELEASE stages, so the trunk
-   rises back smoothly. The plants themselves are taken with the unguarded trunk (the guard
+   one before's pitch change moved. After lift-off a limb is held to its plant carried along
+   with its shoulder or hip since lift-off, its share fading over GUARD_RELEASE stages, so the
+   trunk rises back smoothly. The plants themselves are taken with the unguarded trunk (the guard
    moves the trunk, never the plants), so they do not depend on each other.
 4. Swing. After lift-off the target moves from the plant to the kinematic hoof over
    `release` stages; over the last `descent` stages before the next touchdown it comes down
@@ -293,10 +293,10 @@ GUARD_RELEASE = 30.0
 #: part 1: the stance's mean sole height from this many midpoint samples, and the stages
 #: after touchdown over which a limb's offset settles on it from its touchdown value
 STANCE_SAMPLES = 8
+STANCE_SETTLE = 12.0
 #: the reach guard's passes (two left a planted hind limb 1.6 mm beyond a 0.85 reach once
 #: part 1 took the stance's mean, tests/kgts/test_planting.py)
 GUARD_PASSES = 3
-STANCE_SETTLE = 12.0
 #: passes at most
 ABD_PASSES = 3
 #: the largest abduction either way (rad): a limb that would need more (its target level with
