@@ -43,7 +43,8 @@ node() {
       --num-cpus="$cpus" --node-ip-address=127.0.0.1 --object-store-memory=100000000 \
       --disable-usage-stats > "$state/$name.log" 2>&1 && return 0
     stop_node "$state/$name.sid"
-    echo "ray-cluster: $name did not start (attempt $attempt; see $state/$name.log)" >&2
+    echo "ray-cluster: $name did not start (attempt $attempt; $state/$name.log ends:)" >&2
+    tail -n 8 "$state/$name.log" | sed 's/^/  /' >&2
   done
   return 2
 }

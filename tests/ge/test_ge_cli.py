@@ -43,8 +43,8 @@ def test_map_text(capsys):
 def test_map_errors_are_one_line_with_exit_2(capsys, tmp_path):
     assert main(["map", LISTING_3_1, "--genome", "1,-2"]) == 2
     assert capsys.readouterr().err.strip() == (
-        "bad codon '-2' in --genome (hint: codons are non-negative integers, e.g. "
-        "--genome 12,7,255)")
+        "bad codon '-2' in --genome (a whole number 0 to 2147483646) (hint: codons are "
+        "non-negative integers, e.g. --genome 12,7,255)")
     bad = tmp_path / "bad.bnf"
     bad.write_text("<a> ::= <b>\n<b> ::= x | <c>\n")
     assert main(["map", str(bad), "--genome", "1"]) == 2
