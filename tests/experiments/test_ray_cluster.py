@@ -52,7 +52,9 @@ def _records(finished: Path) -> dict[str, dict]:
 
 
 def _experiment(tmp: Path, runs: int) -> Path:
-    base = tiny_config(tmp / "base.toml", population=8, generations=5, seed=1)
+    # runs long enough (~10 s each) that the killed worker is still inside its run: with 5
+    # generations (2 s) a run could finish between the poll and the kill, and nothing was lost
+    base = tiny_config(tmp / "base.toml", population=8, generations=25, seed=1)
     p = tmp / "exp.toml"
     p.write_text(f'[experiment]\nname = "raynodes"\nbase = "{base}"\nruns = {runs}\n'
                  '[[variant]]\nname = "a"\n')
