@@ -32,8 +32,6 @@ extends Node3D
 
 const TerrainTiles := preload("res://game/terrain_tiles.gd")
 const TROT_FROUDE := Vector2(1.55, 2.45)  # inside Table 4.1's trot range (1.51, 2.5]
-## the library's `kgts.steering.step` (s): heading breakpoints fall on each clock's multiples
-const STEER_STEP := 0.1
 ## metres ahead on the route path that the herd's centre aims at (pure pursuit)
 const PATH_LOOKAHEAD := 10.0
 
@@ -133,6 +131,9 @@ func _spawn_member(m: Dictionary, base_dir: String, gravity: float,
 		error = "member %s: %s" % [m["name"], herd.last_error()]
 		return {}
 	var count := int(m["count"])
+	# heading breakpoints fall on each clock's multiples of the library's steering step: time
+	# offsets that are whole steps let one command bend every horse's path at the same instant
+	var steer_step: float = lib.get_settings()["steering"]["step"]
 	var h: float = lib.get_hip_height()
 	var fr := clampf(speed * speed / (gravity * h), TROT_FROUDE.x, TROT_FROUDE.y)
 	var froudes := PackedFloat64Array()
@@ -141,7 +142,7 @@ func _spawn_member(m: Dictionary, base_dir: String, gravity: float,
 	var yaws := PackedFloat64Array()
 	for k in count:
 		froudes.append(fr)
-		offsets.append(snappedf(rng.randf_range(0.0, 1.5), STEER_STEP))
+		offsets.append(snappedf(rng.randf_range(0.0, 1.5), steer_step))
 		# interleave the morphologies through the formation: slot s of the whole herd
 		var s := _interleaved_slot(first_slot + k, total)
 		var col := s % columns

@@ -171,23 +171,20 @@ impl Herd {
         self.local_valid = false;
     }
 
-    pub fn set_froude(&mut self, i: usize, froude: f64) -> Result<(), String> {
+    fn horse_mut(&mut self, i: usize) -> Result<&mut Kgts, String> {
         let n = self.horses.len();
-        let h = self
-            .horses
+        self.horses
             .get_mut(i)
-            .ok_or_else(|| format!("no horse {i} (the herd has {n})"))?;
-        h.input(Input::Froude(froude))
+            .ok_or_else(|| format!("no horse {i} (the herd has {n})"))
+    }
+
+    pub fn set_froude(&mut self, i: usize, froude: f64) -> Result<(), String> {
+        self.horse_mut(i)?.input(Input::Froude(froude))
     }
 
     /// Horse i's heading control (-1 full right .. 1 full left, `Input::Steer`).
     pub fn set_steer(&mut self, i: usize, command: f64) -> Result<(), String> {
-        let n = self.horses.len();
-        let h = self
-            .horses
-            .get_mut(i)
-            .ok_or_else(|| format!("no horse {i} (the herd has {n})"))?;
-        h.input(Input::Steer(command))
+        self.horse_mut(i)?.input(Input::Steer(command))
     }
 
     /// Every horse's ground point under its trunk's origin and its heading, in the world

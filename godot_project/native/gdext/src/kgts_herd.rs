@@ -24,6 +24,18 @@ impl KgtsHerd {
         self.errors.with(self.herd.as_mut(), f)
     }
 
+    /// `f(herd, index)` for one horse's index from GDScript (a negative one is an error).
+    fn with_horse(
+        &mut self,
+        index: i64,
+        f: impl FnOnce(&mut Herd, usize) -> Result<(), String>,
+    ) -> bool {
+        if index < 0 {
+            return self.result(Err(format!("no horse {index}")));
+        }
+        self.with(|h| f(h, index as usize))
+    }
+
     fn per_horse(&self, f: impl Fn(&muybridge_core::kgts::Frame) -> f64) -> PackedFloat64Array {
         match &self.herd {
             Some(h) => {
@@ -79,10 +91,7 @@ impl KgtsHerd {
 
     #[func]
     fn set_froude(&mut self, index: i64, froude: f64) -> bool {
-        if index < 0 {
-            return self.result(Err(format!("no horse {index}")));
-        }
-        self.with(|h| h.set_froude(index as usize, froude))
+        self.with_horse(index, |h, i| h.set_froude(i, froude))
     }
 
     #[func]
@@ -194,10 +203,7 @@ impl KgtsHerd {
     /// The heading control of one horse (-1 full right .. 1 full left).
     #[func]
     fn set_steer(&mut self, index: i64, command: f64) -> bool {
-        if index < 0 {
-            return self.result(Err(format!("no horse {index}")));
-        }
-        self.with(|h| h.set_steer(index as usize, command))
+        self.with_horse(index, |h, i| h.set_steer(i, command))
     }
 
     /// The same heading control for every horse: a formation keeps its shape (each path is
