@@ -56,6 +56,12 @@ func _ready() -> void:
 	var route_arg := _user_option("--route")
 	if route_arg != "":
 		route = route_arg
+	error = route_error()
+	if error != "":
+		_label.text = "Herd: %s" % error
+		printerr("herd.gd: %s" % error)
+		set_process(false)
+		return
 	_label.text = summary()
 	_place_camera()
 
@@ -262,6 +268,17 @@ func step(dt: float) -> void:
 		_place_camera()
 
 
+## Why the route cannot be followed ("" when it can).
+func route_error() -> String:
+	if route not in ["straight", "wander", "path"]:
+		return "route %s: one of straight, wander, path" % route
+	if route == "path":
+		var path := get_node_or_null(route_path) as Path3D
+		if path == null or path.curve == null or path.curve.get_baked_length() <= 0.0:
+			return "route path: route_path %s is no Path3D with a curve" % route_path
+	return ""
+
+
 ## The heading control (-1 full right .. 1 full left) the route asks of every horse now.
 func route_steer() -> float:
 	if route == "wander":
@@ -270,7 +287,7 @@ func route_steer() -> float:
 	if route == "path":
 		var path := get_node_or_null(route_path) as Path3D
 		if path == null or path.curve == null or path.curve.get_baked_length() <= 0.0:
-			return 0.0
+			return 0.0  # route_error says why
 		var centre := herd_centre()
 		var curve := path.curve
 		var along := curve.get_closest_offset(path.to_local(centre)) + PATH_LOOKAHEAD

@@ -222,3 +222,18 @@ func test_the_herd_follows_a_path() -> void:
 		rad_to_deg(turned), far])
 	check(turned > deg_to_rad(200.0), "turned %.0f degrees along the circle" % rad_to_deg(turned))
 	check(far < 3.0, "the herd's centre strayed %.2f m from the path" % far)
+
+
+func test_a_bad_route_is_a_clear_error() -> void:
+	var packed := load(SCENE) as PackedScene
+	var scene := packed.instantiate()
+	scene.follow_camera = false
+	scene.route = "circle"
+	allow_error("route circle")
+	add_child(scene)
+	check_eq(scene.route_error(), "route circle: one of straight, wander, path", "unknown route")
+	check(not scene.is_processing(), "a herd with a bad route runs on")
+	scene.route = "path"
+	scene.route_path = NodePath("NoSuchPath")
+	check(scene.route_error().begins_with("route path: route_path NoSuchPath is no Path3D"),
+		scene.route_error())
