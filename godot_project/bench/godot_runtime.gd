@@ -328,20 +328,30 @@ func _agreement(lib: Object, use_terms: bool) -> float:
 	return worst
 
 
-func _time_native(herd: Object, seconds: float, world: bool) -> Array:
+## ms per frame of the native herd: advance + "rotations" (get_bone_rotations), + "world"
+## (and every bone's get_bone_world_buffer: capsule MultiMeshes), or "skin" (advance +
+## get_world_buffer into the skinning texture, as scenes/herd_body.gd draws a skinned herd).
+func _time_native(herd: Object, seconds: float, mode: String) -> Array:
 	var nb := bone_parent.size()
+	var n: int = herd.get_count()
+	var image := Image.create_empty(nb * 3, n, false, Image.FORMAT_RGBAF)
+	var texture := ImageTexture.create_from_image(image)
 	var times := []
 	var t_end := Time.get_ticks_usec() + int(seconds * 1e6)
 	while Time.get_ticks_usec() < t_end or times.size() < 5:
 		var t0 := Time.get_ticks_usec()
-		herd.advance(DT)
-		var rot: PackedFloat32Array = herd.get_bone_rotations()
-		if world:
-			for b in nb:
-				var buf: PackedFloat32Array = herd.get_bone_world_buffer(b)
-		times.append((Time.get_ticks_usec() - t0) / 1000.0)
-		if rot.is_empty():
+		if not herd.advance(DT):
 			break
+		if mode == "skin":
+			var world: PackedFloat32Array = herd.get_world_buffer()
+			image.set_data(nb * 3, n, false, Image.FORMAT_RGBAF, world.to_byte_array())
+			texture.update(image)
+		else:
+			var rot: PackedFloat32Array = herd.get_bone_rotations()
+			if mode == "world":
+				for b in nb:
+					var buf: PackedFloat32Array = herd.get_bone_world_buffer(b)
+		times.append((Time.get_ticks_usec() - t0) / 1000.0)
 	return times
 
 
@@ -356,9 +366,10 @@ func _measure(lib: Object, n: int, seconds: float) -> Dictionary:
 	var herd = ClassDB.instantiate("KgtsHerd")
 	herd.set_library(lib)
 	herd.spawn(input[0], input[1])
-	_time_native(herd, 0.2, true)  # warm up
-	var native := _time_native(herd, seconds, false)
-	var world := _time_native(herd, seconds, true)
+	_time_native(herd, 0.2, "world")  # warm up
+	var native := _time_native(herd, seconds, "rotations")
+	var world := _time_native(herd, seconds, "world")
+	var skin := _time_native(herd, seconds, "skin")
 	var state := _gd_state(lib, input[0], input[1])
 	var out := PackedFloat32Array()
 	out.resize(n * bone_parent.size() * 4)
@@ -375,6 +386,7 @@ func _measure(lib: Object, n: int, seconds: float) -> Dictionary:
 			_gd_frame(state, out, angles, contacts, use_terms)
 			times.append((Time.get_ticks_usec() - t0) / 1000.0)
 	return {"horses": n, "native_ms": _median(native), "native_world_ms": _median(world),
+		"native_skin_ms": _median(skin),
 		"gdscript_ast_ms": _median(gd[0]), "gdscript_terms_ms": _median(gd[1]),
 		"native_frames": native.size(), "gdscript_frames": gd[0].size() + gd[1].size()}
 
@@ -388,15 +400,18 @@ func _print(rows: Array, opts: Dictionary, agree: float) -> void:
 	print("GDScript and native rotations agree within %s over 30 frames of 8 horses"
 		% String.num_scientific(agree))
 	print("")
-	print("| horses | native | native + world buffers | GDScript (ASTs) | GDScript (sinusoid terms) | speed-up vs the faster GDScript |")
-	print("|-------:|-------:|-----------------------:|----------------:|--------------------------:|--------------------------------:|")
+	print("| horses | native | native + world buffers | native + skinning texture | GDScript (ASTs) | GDScript (sinusoid terms) | speed-up vs the faster GDScript |")
+	print("|-------:|-------:|-----------------------:|--------------------------:|----------------:|--------------------------:|--------------------------------:|")
 	for r in rows:
 		var best := minf(r.gdscript_ast_ms, r.gdscript_terms_ms)
-		print("| %6d | %6.3f | %22.3f | %15.3f | %25.3f | %30.0fx |" % [r.horses, r.native_ms,
-			r.native_world_ms, r.gdscript_ast_ms, r.gdscript_terms_ms, best / maxf(r.native_ms, 1e-6)])
+		print("| %6d | %6.3f | %22.3f | %25.3f | %15.3f | %25.3f | %30.0fx |" % [r.horses,
+			r.native_ms, r.native_world_ms, r.native_skin_ms, r.gdscript_ast_ms,
+			r.gdscript_terms_ms, best / maxf(r.native_ms, 1e-6)])
 	print("")
 	print("ms per frame (medians). native: KgtsHerd.advance(dt) + get_bone_rotations() (+ "
 		+ ("get_bone_world_buffer() for each of the %d bones, MultiMesh-ready). " % bone_parent.size())
+		+ "Skinning texture: advance + get_world_buffer() uploaded as the skinned herd's bone "
+		+ "texture (scenes/herd_body.gd; the vertex shader skins). "
 		+ "GDScript, same work: clock, limb phases and contacts, the 21 curves + adjusters, joint "
 		+ "offsets, bone quaternions; curves from the ASTs on a stack machine, or from the "
 		+ "library's sums of sinusoids where it has them (adjusters from their ASTs).")

@@ -29,8 +29,11 @@ extends Node3D
 @export var wander_seed := 1
 ## the wander's strongest heading control (1: full lock at the herd's speed)
 @export_range(0.0, 1.0) var wander_strength := 0.6
+## draw each morphology with its skinned body (the manifest's `body`; off: the capsule horses)
+@export var use_bodies := true
 
 const TerrainTiles := preload("res://game/terrain_tiles.gd")
+const HerdBody := preload("res://scenes/herd_body.gd")
 const TROT_FROUDE := Vector2(1.55, 2.45)  # inside Table 4.1's trot range (1.51, 2.5]
 ## metres ahead on the route path that the herd's centre aims at (pure pursuit)
 const PATH_LOOKAHEAD := 10.0
@@ -171,7 +174,19 @@ func _spawn_member(m: Dictionary, base_dir: String, gravity: float,
 	var colour := Color(float(m["colour"][0]), float(m["colour"][1]), float(m["colour"][2]))
 	var meshes: Array[MultiMeshInstance3D] = []
 	var bones: Array = lib.get_bones()
-	for i in bones.size():
+	# the member's skinned body when the manifest has one that fits, else the capsule horse
+	var body: MultiMeshInstance3D = null
+	if m.get("body") != null and use_bodies:
+		body = HerdBody.new()
+		body.name = "%s_body" % m["name"]
+		var why: String = body.build(base_dir.path_join(str(m["body"])), bones, count)
+		if why == "":
+			add_child(body)
+		else:
+			push_warning("herd.gd: member %s: %s; drawing capsules" % [m["name"], why])
+			body.free()
+			body = null
+	for i in (bones.size() if body == null else 0):
 		var node := MultiMeshInstance3D.new()
 		node.name = "%s_%s" % [m["name"], bones[i]["name"]]
 		var mm := MultiMesh.new()
@@ -183,7 +198,7 @@ func _spawn_member(m: Dictionary, base_dir: String, gravity: float,
 		meshes.append(node)
 	var member := {"name": m["name"], "label": m["label"], "library": lib, "herd": herd,
 		"count": count, "froude": fr, "hip_height": h, "mass": float(m["mass"]),
-		"meshes": meshes}
+		"meshes": meshes, "body": body}
 	_update_member(member)
 	return member
 
@@ -322,6 +337,9 @@ func herd_heading() -> float:
 
 
 func _update_member(m: Dictionary) -> void:
+	if m["body"] != null:
+		m["body"].update(m["herd"].get_world_buffer())
+		return
 	var meshes: Array = m["meshes"]
 	for i in meshes.size():
 		meshes[i].multimesh.buffer = m["herd"].get_bone_world_buffer(i)

@@ -77,12 +77,57 @@ func test_morphologies_are_drawn_at_their_own_size() -> void:
 		var buf: PackedFloat32Array = m["herd"].get_bone_world_buffer(0)
 		check_eq(buf.size(), 12 * int(m["count"]), "%s buffer" % m["name"])
 		by_hip.append([float(m["hip_height"]), buf[7]])  # origin y (row-major 3x4: index 7)
-		var meshes: Array = m["meshes"]
-		check_eq(meshes.size(), m["library"].get_bone_count(), "%s MultiMeshes" % m["name"])
+		# drawn with its skinned body (the committed herd has one per morphology)
+		check(m["body"] != null, "%s has no skinned body" % m["name"])
+		check_eq(m["meshes"].size(), 0, "%s capsule MultiMeshes beside the body" % m["name"])
 	by_hip.sort_custom(func(a, b): return a[0] < b[0])
 	for i in range(1, by_hip.size()):
 		if by_hip[i][0] - by_hip[i - 1][0] > 0.02:
 			check(by_hip[i][1] > by_hip[i - 1][1], "taller horse, higher trunk: %s" % [by_hip])
+
+
+## The skinned bodies: each member's texture holds its horses' bone transforms as uploaded, and
+## its body, skinned as the shader skins it, stands on its hooves: the lowest hoof vertex of
+## every hoof in contact is on the ground, and the body is where the horse's bones are.
+func test_the_skinned_bodies_stand_on_their_hooves() -> void:
+	var scene := _herd()
+	if scene == null:
+		return
+	for i in 40:
+		scene.step(1.0 / 60.0)
+	for m in scene.morphologies():
+		var body = m["body"]
+		if not check(body != null, "%s has no skinned body" % m["name"]):
+			continue
+		var world: PackedFloat32Array = m["herd"].get_world_buffer()
+		var nb: int = m["library"].get_bone_count()
+		check_eq(world.size(), int(m["count"]) * nb * 12, "%s world buffer" % m["name"])
+		check(body._image.get_data() == world.to_byte_array(), "%s texture" % m["name"])
+		var bones: Array = m["library"].get_bones()
+		var contacts: PackedByteArray = m["herd"].get_contacts()
+		# each vertex's main bone
+		var lowest := {}  # hoof bone -> lowest skinned y of horse 0
+		var vertex_count: int = body.vertices.size()
+		for v in range(0, vertex_count, 3):
+			var main: int = body.vertex_bones[4 * v]
+			if bones[main].get("role", "") != "hoof" or body.vertex_weights[4 * v] < 0.99:
+				continue
+			var y: float = body.skinned_vertex(world, 0, v).y
+			lowest[main] = minf(lowest.get(main, INF), y)
+		check_eq(lowest.size(), 4, "%s hooves found in the body" % m["name"])
+		for b in lowest:
+			var limb: int = ["FL", "FR", "HL", "HR"].find(bones[b]["limb"])
+			if contacts[limb] == 1:
+				check(absf(lowest[b]) < 0.015, "%s %s hoof in contact: lowest vertex %.3f m" % [m["name"], bones[b]["limb"], lowest[b]])
+			else:
+				check(lowest[b] > -0.015, "%s %s hoof in swing: lowest vertex %.3f m" % [m["name"], bones[b]["limb"], lowest[b]])
+		# the body goes with the horse: its vertices near horse 0's trunk, not at the origin
+		var trunk := Vector3(world[3], world[7], world[11])
+		var centre := Vector3.ZERO
+		for v in range(0, vertex_count, 50):
+			centre += body.skinned_vertex(world, 0, v)
+		centre /= float(len(range(0, vertex_count, 50)))
+		check(centre.distance_to(trunk) < 1.0, "%s body centre %s, trunk %s" % [m["name"], centre, trunk])
 
 
 func test_a_bad_manifest_is_an_error_not_a_crash() -> void:

@@ -78,3 +78,22 @@ def test_recorded_verification_holds_when_resimulated(herd):
             assert d == pytest.approx(o["duty_factor"][limb], abs=0.02), (m["name"], limb)
         valid += check["stands"] and check["trots"]
     assert valid == len(herd["members"])  # every morphology stands and trots validly
+
+
+def test_every_member_has_its_own_skinned_body(herd):
+    """The body the Godot herd draws a member with (`morph.herd.export_body`): a glTF of the
+    member's own skeleton (the Godot test checks its joints' rest positions and that its
+    hooves stand on the ground), about 10k triangles a horse, four normalised influences a
+    vertex."""
+    import numpy as np
+
+    from muybridge.export.gltf import read_gltf
+    from muybridge.model import load_skeleton
+
+    for m in herd["members"]:
+        body = read_gltf(HERD / m["body"])
+        sk = load_skeleton(HERD / m["model"])
+        assert body.names == [b.name for b in sk.bones], m["name"]
+        assert len(body.vertices) < 8000, m["name"]
+        assert np.allclose(body.weights.sum(axis=1), 1.0, atol=1e-5)
+        assert body.joints.max() < len(body.names)

@@ -117,6 +117,7 @@ def test_herd_cli_writes_a_valid_herd(tmp_path, capsys):
     assert lib["hip_height"] == pytest.approx(m["hip_height"])
     assert lib["format"] == "muybridge-gait-library" and lib["format_version"] == 2
     assert isinstance(m["optimisation"]["stands"], bool)
+    assert m["body"] == "filly_26w.glb" and (out / m["body"]).stat().st_size > 100_000
     report = (out / "report.md").read_text()
     assert "| 26-week filly | 1.195 | 1.195 |" in report  # 0.6907 * 26^0.1009 * 1.24524
     assert not (out / "herd.usda").exists()  # --no-usd

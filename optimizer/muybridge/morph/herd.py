@@ -47,6 +47,11 @@ from .study import scan_stage, sequential, write_model
 
 # coat colours (linear RGB-ish albedo), darkening with age; fillies chestnut, colts bay
 _COATS = {"filly": (0.62, 0.36, 0.18), "colt": (0.42, 0.26, 0.15), "adult": (0.3, 0.2, 0.14)}
+#: the skinned body's coat (`body.mesh.COATS`) by sex, as the colours above
+BODY_COATS = {"filly": "chestnut", "colt": "bay", "adult": "bay"}
+#: meshing grid of a member's body (m at the warmblood's size): about 10k triangles a horse
+#: (the game's single horse takes the 0.016 default, ~30k), for a herd seen from metres away
+BODY_VOXEL = 0.045
 
 
 def coat(sex: str, age_weeks: float | None) -> tuple[float, float, float]:
@@ -85,9 +90,11 @@ def export_member(out: Path, name: str, label: str, age_weeks: float | None, sex
     usd_name = None
     if usd:
         usd_name = export_usd(out / f"{name}.usda", sk, motion_path, gait)
+    body = export_body(out / f"{name}.glb", sk, motion_path, gait, sex)
     return HerdMember(name=name, label=label, age_weeks=age_weeks, sex=sex,
                       library=library.name, model=model_path.name, kd=kd_path.name,
-                      motion=motion_path.name, usd=usd_name, hip_height=sk.hip_height,
+                      motion=motion_path.name, usd=usd_name, body=body,
+                      hip_height=sk.hip_height,
                       mass=sk.total_mass, count=count, colour=coat(sex, age_weeks),
                       optimisation=optimisation or {})
 
@@ -117,6 +124,23 @@ def write_member_library(out: Path, name: str, gait: str = "trot") -> Path:
     library = out / f"{name}.gaits.json"
     write_library(library, *_member_data(out, name, gait))
     return library
+
+
+def export_body(path: Path, skeleton: Any, motion: Path, gait: str, sex: str,
+                froude: float = 1.8) -> str:
+    """The member's skinned body as glTF (`export gltf`'s body at BODY_VOXEL, one cycle of its
+    motion as the clip), which the Godot herd scene draws every horse of the member with
+    (scenes/herd_body.gd); reopened and checked."""
+    from ..body.mesh import build_body
+    from ..export.gltf import read_gltf, write_gltf
+
+    clip = usd_export.gait_cycle_clip(skeleton, gait, load_gait(motion), froude=froude)
+    body = build_body(skeleton, coat=BODY_COATS[sex], voxel=BODY_VOXEL)
+    write_gltf(path, skeleton, body, [clip], fps=24.0)
+    back = read_gltf(path)
+    if back.names != [b.name for b in skeleton.bones]:
+        raise HerdError("the body's joints are not the skeleton's bones", file=path)
+    return path.name
 
 
 def export_usd(path: Path, skeleton: Any, motion: Path, gait: str,
@@ -189,7 +213,7 @@ def run_herd(out: Path, *, ages: list[float], sexes: list[str], settings: Any,
             if p.is_file():
                 p.unlink()
         for m in members:
-            for f in (m.model, m.kd, m.motion):  # Godot reads no USD
+            for f in (m.model, m.kd, m.motion, m.body):  # Godot reads no USD
                 if f:
                     shutil.copyfile(out / f, install / f)
             # rebuilt there, so that its provenance names the installed files

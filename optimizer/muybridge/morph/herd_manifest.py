@@ -45,12 +45,14 @@ class HerdMember:
     colour: tuple[float, float, float] = (0.55, 0.3, 0.15)
     motion: str | None = None
     usd: str | None = None
+    body: str | None = None  # the skinned body (.glb) the herd scene draws it with
     optimisation: dict[str, Any] = field(default_factory=dict)
 
     def to_json(self) -> dict[str, Any]:
         return {"name": self.name, "label": self.label, "age_weeks": self.age_weeks,
                 "sex": self.sex, "library": self.library, "model": self.model, "kd": self.kd,
-                "motion": self.motion, "usd": self.usd, "hip_height": self.hip_height,
+                "motion": self.motion, "usd": self.usd, "body": self.body,
+                "hip_height": self.hip_height,
                 "mass": self.mass, "count": self.count, "colour": list(self.colour),
                 "optimisation": self.optimisation}
 
@@ -100,7 +102,7 @@ def validate_herd(doc: Any, *, file: str | Path | None = None, check_files: bool
 
     root = Path(file).parent
     for i, m in enumerate(doc["members"]):
-        for key in ("library", "model", "kd", "motion", "usd"):
+        for key in ("library", "model", "kd", "motion", "usd", "body"):
             if m.get(key) and not (root / m[key]).is_file():
                 raise HerdError(f"$.members[{i}].{key}: {m[key]} does not exist", file=fname)
         read_library(root / m["library"])

@@ -333,6 +333,18 @@ impl Herd {
         }
     }
 
+    /// Every bone's world transform of every horse, horse-major (horse h's bone b at row
+    /// h * bones + b, 12 floats each in the MultiMesh TRANSFORM_3D layout): the rows of a
+    /// skinning texture (the herd's skinned bodies, scenes/herd_body.gd).
+    pub fn world_buffer(&mut self, out: &mut [f32]) {
+        if !self.world_valid {
+            self.compute_world();
+        }
+        for (o, w) in out.chunks_exact_mut(12).zip(&self.world) {
+            o.copy_from_slice(w);
+        }
+    }
+
     fn compute_world(&mut self) {
         if self.planar && self.planted.iter().all(|p| p.roll == 0.0) {
             return self.compute_world_planar();

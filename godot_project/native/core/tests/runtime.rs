@@ -444,6 +444,17 @@ fn herd_horses_are_single_runtimes() {
             assert!((x - y).abs() < 1e-5, "bone {bone}: {a:?} vs {b:?}");
         }
     }
+    // the horse-major buffer holds the same transforms, horse h's bone b at row h * bones + b
+    let nb = herd.rig().bones();
+    let mut all = vec![0f32; herd.len() * nb * 12];
+    herd.world_buffer(&mut all);
+    for bone in 0..nb {
+        herd.bone_world_buffer(bone, &mut a);
+        for h in 0..herd.len() {
+            let row = &all[(h * nb + bone) * 12..(h * nb + bone + 1) * 12];
+            assert_eq!(row, &a[h * 12..(h + 1) * 12], "horse {h} bone {bone}");
+        }
+    }
     let mut rot = vec![0.0f32; herd.len() * herd.rig().bones() * 4];
     herd.bone_rotations(&mut rot);
     for q in rot.chunks(4) {

@@ -250,6 +250,19 @@ impl KgtsHerd {
         self.with(|h| h.set_placements(&o, yaws.as_slice()))
     }
 
+    /// Every bone's world transform of every horse, horse-major: N x bones x 12 floats (the
+    /// TRANSFORM_3D layout of `get_bone_world_buffer`), one skinning-texture row per horse.
+    #[func]
+    fn get_world_buffer(&mut self) -> PackedFloat32Array {
+        let mut out = PackedFloat32Array::new();
+        self.errors.with(self.herd.as_mut(), |h| {
+            out.resize(h.len() * h.rig().bones() * 12);
+            h.world_buffer(out.as_mut_slice());
+            Ok(())
+        });
+        out
+    }
+
     #[func]
     fn get_bone_world_buffer(&mut self, bone: i64) -> PackedFloat32Array {
         let mut out = PackedFloat32Array::new();
