@@ -95,6 +95,7 @@ func test_the_skinned_bodies_stand_on_their_hooves() -> void:
 		return
 	for i in 40:
 		scene.step(1.0 / 60.0)
+	var worst := 0.0
 	for m in scene.morphologies():
 		var body = m["body"]
 		if not check(body != null, "%s has no skinned body" % m["name"]):
@@ -118,6 +119,7 @@ func test_the_skinned_bodies_stand_on_their_hooves() -> void:
 		for b in lowest:
 			var limb: int = ["FL", "FR", "HL", "HR"].find(bones[b]["limb"])
 			if contacts[limb] == 1:
+				worst = maxf(worst, absf(lowest[b]))
 				check(absf(lowest[b]) < 0.015, "%s %s hoof in contact: lowest vertex %.3f m" % [m["name"], bones[b]["limb"], lowest[b]])
 			else:
 				check(lowest[b] > -0.015, "%s %s hoof in swing: lowest vertex %.3f m" % [m["name"], bones[b]["limb"], lowest[b]])
@@ -128,6 +130,7 @@ func test_the_skinned_bodies_stand_on_their_hooves() -> void:
 			centre += body.skinned_vertex(world, 0, v)
 		centre /= float(len(range(0, vertex_count, 50)))
 		check(centre.distance_to(trunk) < 1.0, "%s body centre %s, trunk %s" % [m["name"], centre, trunk])
+	print("herd bodies: every hoof in contact has its lowest vertex within %.1f mm of the ground" % (worst * 1000.0))
 
 
 func test_a_bad_manifest_is_an_error_not_a_crash() -> void:
