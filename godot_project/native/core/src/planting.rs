@@ -843,20 +843,21 @@ impl Planter {
                     c
                 }
                 _ => {
-                    let c = Cycle {
+                    // the soles first, in the cache: the plant's trunk reads them
+                    let mut c = Cycle {
                         start,
                         planted: st.enabled,
-                        plant: if st.enabled {
-                            self.plant(kg, k, start, sigma)
-                        } else {
-                            [0.0; 3]
-                        },
+                        plant: [0.0; 3],
                         lift,
                         end,
                         soles: self.cycle_soles(kg, k, (start, lift, end), sigma),
                         hip_lift: None,
                     };
                     self.cache[k] = Some(c);
+                    if st.enabled {
+                        c.plant = self.plant(kg, k, start, sigma);
+                        self.cache[k] = Some(c);
+                    }
                     c
                 }
             };
