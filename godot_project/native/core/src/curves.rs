@@ -10,8 +10,9 @@
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 
-use crate::expr::{harmonics, to_series, Series, MAX_HARMONIC};
+use crate::expr::{to_series, Series, MAX_HARMONIC};
 use crate::library::{Library, SLOT_LIMB};
+use crate::pose::sin_cos;
 use crate::transition::{transition_curves, Piecewise};
 
 /// Slots per schedule group: the limbs FL, FR, HL, HR; the neck and head run on FL's
@@ -132,16 +133,19 @@ impl GaitCurves {
             return;
         }
         let gs = &self.groups[group];
-        let k = gs.sin.len();
-        let mut sk = [0.0; MAX_HARMONIC];
-        let mut ck = [0.0; MAX_HARMONIC];
-        harmonics(phase, k, &mut sk, &mut ck);
         let mut acc = gs.offset;
-        for h in 0..k {
-            let (a, b) = (sk[h], ck[h]);
-            let (rs, rc) = (&gs.sin[h], &gs.cos[h]);
-            for j in 0..WIDTH {
-                acc[j] += rs[j] * a + rc[j] * b;
+        if !gs.sin.is_empty() {
+            // sin(h theta), cos(h theta) by the recurrence of `expr::harmonics`, summed as
+            // they come (no tables to fill)
+            let (s1, c1) = sin_cos(std::f64::consts::TAU * phase);
+            let (mut a, mut b) = (s1, c1);
+            for (h, (rs, rc)) in gs.sin.iter().zip(&gs.cos).enumerate() {
+                if h > 0 {
+                    (a, b) = (a * c1 + b * s1, b * c1 - a * s1);
+                }
+                for j in 0..WIDTH {
+                    acc[j] += rs[j] * a + rc[j] * b;
+                }
             }
         }
         for (j, &s) in gs.slots.iter().enumerate() {

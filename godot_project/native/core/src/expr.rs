@@ -453,9 +453,13 @@ impl Series {
     }
 
     pub fn eval(&self, t: f64) -> f64 {
+        let n = self.harmonics();
+        if n == 0 {
+            return self.offset; // a constant (most trunk curves): no sines to zero or sum
+        }
         let mut sk = [0.0; MAX_HARMONIC];
         let mut ck = [0.0; MAX_HARMONIC];
-        harmonics(t, self.harmonics(), &mut sk, &mut ck);
+        harmonics(t, n, &mut sk, &mut ck);
         self.eval_with(&sk, &ck)
     }
 }
@@ -467,7 +471,7 @@ pub fn harmonics(t: f64, n: usize, sk: &mut [f64], ck: &mut [f64]) {
     if n == 0 {
         return;
     }
-    let (s1, c1) = (std::f64::consts::TAU * t).sin_cos();
+    let (s1, c1) = crate::pose::sin_cos(std::f64::consts::TAU * t);
     sk[0] = s1;
     ck[0] = c1;
     for k in 1..n {

@@ -3,6 +3,8 @@
 
 use std::sync::Arc;
 
+use rayon::prelude::*;
+
 use crate::curves::{new_cache, SharedCache};
 use crate::kgts::{Frame, Input, Kgts};
 use crate::library::{AutoCheck, Library, Mode, PlantSettings};
@@ -235,35 +237,22 @@ impl Herd {
         let nd = self.rig.n_dof;
         let chunk = n.div_ceil(thread_count(n)).max(1);
         let (rig, settings) = (&self.rig, &self.lib.settings.planting);
-        let parts = self
-            .horses
-            .chunks_mut(chunk)
-            .zip(self.frames.chunks_mut(chunk))
-            .zip(self.planters.chunks_mut(chunk))
-            .zip(self.planted.chunks_mut(chunk))
-            .zip(self.qs.chunks_mut(chunk * nd));
-        let results: Vec<Result<(), String>> = std::thread::scope(|scope| {
-            let handles: Vec<_> = parts
-                .map(|((((horses, frames), planters), planted), qs)| {
-                    scope.spawn(move || {
-                        for (i, h) in horses.iter_mut().enumerate() {
-                            let t = h.time() + dt;
-                            h.advance_to(t)?;
-                            frames[i] = h.frame();
-                            let q = &mut qs[i * nd..(i + 1) * nd];
-                            planted[i] =
-                                plant_one(rig, settings, h, &frames[i], &mut planters[i], q);
-                        }
-                        Ok(())
-                    })
-                })
-                .collect();
-            handles
-                .into_iter()
-                .map(|h| h.join().expect("a herd thread panicked"))
-                .collect()
-        });
-        results.into_iter().collect::<Result<(), String>>()?;
+        self.horses
+            .par_chunks_mut(chunk)
+            .zip(self.frames.par_chunks_mut(chunk))
+            .zip(self.planters.par_chunks_mut(chunk))
+            .zip(self.planted.par_chunks_mut(chunk))
+            .zip(self.qs.par_chunks_mut(chunk * nd))
+            .try_for_each(|((((horses, frames), planters), planted), qs)| {
+                for (i, h) in horses.iter_mut().enumerate() {
+                    let t = h.time() + dt;
+                    h.advance_to(t)?;
+                    frames[i] = h.frame();
+                    let q = &mut qs[i * nd..(i + 1) * nd];
+                    planted[i] = plant_one(rig, settings, h, &frames[i], &mut planters[i], q);
+                }
+                Ok::<(), String>(())
+            })?;
         self.world_valid = false;
         self.local_valid = false;
         Ok(())
@@ -494,7 +483,7 @@ fn thread_count(n: usize) -> usize {
     if n < PARALLEL_MIN {
         1
     } else {
-        std::thread::available_parallelism().map_or(1, |p| p.get().min(MAX_THREADS))
+        rayon::current_num_threads().min(MAX_THREADS)
     }
 }
 
@@ -507,12 +496,9 @@ fn for_horses<T: Send>(data: &mut [T], per: usize, f: impl Fn(usize, &mut [T]) +
         return f(0, data);
     }
     let chunk = n.div_ceil(threads).max(1);
-    std::thread::scope(|scope| {
-        for (i, rows) in data.chunks_mut(chunk * per).enumerate() {
-            let f = &f;
-            scope.spawn(move || f(i * chunk, rows));
-        }
-    });
+    data.par_chunks_mut(chunk * per)
+        .enumerate()
+        .for_each(|(i, rows)| f(i * chunk, rows));
 }
 
 /// One horse's planted pose at its frame `f`: joint offsets into `q`, the trunk returned.

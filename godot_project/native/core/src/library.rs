@@ -13,7 +13,7 @@ use std::sync::Arc;
 use serde_json::Value;
 
 use crate::doc::{DocError, DocResult, Node};
-use crate::expr::Expr;
+use crate::expr::{to_series, Expr, Series, MAX_HARMONIC};
 use crate::json::{load_json_file, parse_json};
 use crate::LoadError;
 
@@ -431,6 +431,9 @@ pub struct Gait {
     pub kinematics: Kinematics,
     /// heave, pitch, roll, tuck (`TRUNK_CHANNELS`) of the fore-left cycle phase
     pub trunk: [Expr; 4],
+    /// the trunk curves as sums of sinusoids where they are one and agree with the ASTs
+    /// (`trunk_values` runs every frame: the compiled form is the fast one)
+    trunk_series: [Option<Series>; 4],
     pub trunk_source: String,
 }
 
@@ -463,12 +466,10 @@ impl Gait {
 
     /// The trunk channels at cycle phase t.
     pub fn trunk_values(&self, t: f64) -> [f64; 4] {
-        [
-            self.trunk[0].eval(t, 0.0),
-            self.trunk[1].eval(t, 0.0),
-            self.trunk[2].eval(t, 0.0),
-            self.trunk[3].eval(t, 0.0),
-        ]
+        std::array::from_fn(|i| match &self.trunk_series[i] {
+            Some(s) => s.eval(t),
+            None => self.trunk[i].eval(t, 0.0),
+        })
     }
 }
 
@@ -927,8 +928,22 @@ fn read_gait(node: &Node, name: &str) -> DocResult<Gait> {
         adjuster,
         adjuster_source,
         kinematics,
+        trunk_series: std::array::from_fn(|i| compile_trunk(&trunk[i])),
         trunk,
         trunk_source,
+    })
+}
+
+/// A trunk curve as a sum of sinusoids, kept only where it agrees with the AST within 1e-12
+/// at check points (as `GaitCurves` keeps a slot's).
+fn compile_trunk(e: &Expr) -> Option<Series> {
+    to_series(e, 0.0).filter(|s| {
+        s.harmonics() <= MAX_HARMONIC
+            && (0..=8).all(|j| {
+                let t = j as f64 / 8.0;
+                let r = e.eval(t, 0.0);
+                (s.eval(t) - r).abs() <= 1e-12 * r.abs().max(1.0)
+            })
     })
 }
 

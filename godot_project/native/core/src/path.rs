@@ -10,6 +10,7 @@
 use std::collections::VecDeque;
 
 use crate::library::SteerSettings;
+use crate::pose::sin_cos;
 
 /// One piece: from arc length `s`, at (x, y) heading `psi`, curvature `kappa`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -93,14 +94,15 @@ impl Path {
         let d = s - p.s;
         let kd = p.kappa * d;
         let c = chord(kd, d);
-        let mid = p.psi + 0.5 * kd;
-        (p.x + c * mid.cos(), p.y + c * mid.sin(), p.psi + kd)
+        let (sm, cm) = sin_cos(p.psi + 0.5 * kd);
+        (p.x + c * cm, p.y + c * sm, p.psi + kd)
     }
 
     /// A track point (x along, y left) on the ground: C(x) + y n(x) (`bend`).
     pub fn bend(&self, x: f64, y: f64) -> (f64, f64) {
         let (cx, cy, psi) = self.at(x);
-        (cx - y * psi.sin(), cy + y * psi.cos())
+        let (sp, cp) = sin_cos(psi);
+        (cx - y * sp, cy + y * cp)
     }
 
     /// (origin x, origin y, heading, mean curvature) of the trunk whose root is at track x

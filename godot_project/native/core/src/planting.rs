@@ -13,6 +13,13 @@ use crate::kgts::{Frame, Kgts};
 use crate::library::{Geometry, PlantSettings, Skeleton, LIMBS};
 use crate::path::lean;
 use crate::pose::{sin_cos, Mat3, Vec3};
+
+/// The path's frame under a trunk: origin x, y, heading, mean curvature (`Path::trunk_frame`).
+type TrunkFrame = (f64, f64, f64, f64);
+/// A chain's joint positions (one per bone, up to 8) and its end: the hoof's angle and the
+/// sole centre (`chain_points`).
+type Joints = [(f64, f64); 8];
+type ChainEnd = (f64, (f64, f64));
 use crate::terrain::Ground;
 
 /// Cost of changing a joint's angle by the role of the bone it moves (`ROLE_COST`).
@@ -61,6 +68,11 @@ pub struct LimbChain {
     /// per bone, the slot (and sign) that drives its flexion DOF (the last one, as the
     /// reference's `slot_values_to_q` writes them in slot order)
     slots: Vec<Option<(usize, f64)>>,
+    /// the bones with a free flexion DOF (`free[..n_free]`, proximal first) and each one's
+    /// weight 1 / cost: what the solver loops over
+    free: [usize; 8],
+    weight: [f64; 8],
+    n_free: usize,
 }
 
 /// The chain's points for flexion `q` (one per bone): joint positions, the hoof's angle and
@@ -97,7 +109,8 @@ const HALVINGS: usize = 5;
 /// hoof at `angle`, up to `iterations` steps, none once solved; a step is taken only where it
 /// lowers the squared residual, else halved up to `HALVINGS` times, and a limb no step
 /// improves stops there (the reference's module doc says why). `joints` and `end` are the
-/// chain's points at `q` (`chain_points`), which the caller has already.
+/// chain's points at `q` (`chain_points`), which the caller has already; returned as they are
+/// at the solved `q`.
 #[allow(clippy::too_many_arguments)]
 fn solve_limb(
     c: &LimbChain,
@@ -108,10 +121,12 @@ fn solve_limb(
     st: &PlantSettings,
     mut joints: [(f64, f64); 8],
     mut end: (f64, (f64, f64)),
-) {
+) -> (Joints, ChainEnd) {
     let n = c.rest.len();
     let l = st.angle_scale;
     let lam = st.damping;
+    let m = c.n_free;
+    let (free, weight) = (&c.free[..m], &c.weight[..m]);
     for _ in 0..st.iterations {
         let (a, (ex, ez)) = end;
         let (rx, rz, ra) = (target.0 - ex, target.1 - ez, l * (angle - a));
@@ -120,26 +135,22 @@ fn solve_limb(
         }
         let err = rx * rx + rz * rz + ra * ra;
         let (mut a00, mut a01, mut a02, mut a11, mut a12, mut a22) = (lam, 0.0, 0.0, lam, 0.0, lam);
-        let mut jac = [(0.0, 0.0, 0.0); 8];
-        let mut m = 0;
-        for (k, &(jxk, jzk)) in joints[..n].iter().enumerate() {
-            if c.dofs[k].is_none() {
-                continue;
-            }
-            let w = 1.0 / c.cost[k];
-            let jx = -(ez - jzk);
-            let jz = ex - jxk;
-            jac[m] = (w, jx, jz);
-            m += 1;
-        }
-        // sums in the order of the free DOFs (as the Python reference)
+        // the Jacobian's columns and J W J^T, summed in the order of the free DOFs (as the
+        // Python reference)
+        let (mut jxs, mut jzs) = ([0.0; 8], [0.0; 8]);
         let mut s00 = 0.0;
         let mut s01 = 0.0;
         let mut s02 = 0.0;
         let mut s11 = 0.0;
         let mut s12 = 0.0;
         let mut s22 = 0.0;
-        for &(w, jx, jz) in &jac[..m] {
+        for i in 0..m {
+            let (jxk, jzk) = joints[free[i]];
+            let w = weight[i];
+            let jx = -(ez - jzk);
+            let jz = ex - jxk;
+            jxs[i] = jx;
+            jzs[i] = jz;
             s00 += w * jx * jx;
             s01 += w * jx * jz;
             s02 += w * jx * l;
@@ -164,8 +175,8 @@ fn solve_limb(
         let y1 = (c01 * rx + c11 * rz + c12 * ra) / det;
         let y2 = (c02 * rx + c12 * rz + c22 * ra) / det;
         let mut step = [0.0; 8];
-        for (i, &(w, jx, jz)) in jac[..m].iter().enumerate() {
-            step[i] = w * (jx * y0 + jz * y1 + l * y2);
+        for i in 0..m {
+            step[i] = weight[i] * (jxs[i] * y0 + jzs[i] * y1 + l * y2);
         }
         // take the step where it lowers the residual, else halve it
         let mut scale = 1.0;
@@ -174,13 +185,8 @@ fn solve_limb(
         let mut trial_joints = [(0.0, 0.0); 8];
         for _ in 0..=HALVINGS {
             trial[..n].copy_from_slice(&q[..n]);
-            let mut i = 0;
-            for (k, tk) in trial.iter_mut().enumerate().take(n) {
-                if c.dofs[k].is_none() {
-                    continue;
-                }
-                *tk = q[k] + scale * step[i];
-                i += 1;
+            for i in 0..m {
+                trial[free[i]] = q[free[i]] + scale * step[i];
             }
             let trial_end = chain_points(c, base, &trial[..n], &mut trial_joints[..n]);
             let (at, (xt, zt)) = trial_end;
@@ -198,6 +204,7 @@ fn solve_limb(
             break; // no step lowers its residual: it stops here
         }
     }
+    (joints, end)
 }
 
 /// How far (m) the sole may miss for the abduction its solve changed (`ABD_TOLERANCE`), and
@@ -227,9 +234,9 @@ const ABD_LIMIT: f64 = 30.0 * std::f64::consts::PI / 180.0;
 /// How far the sole's lowest corner lies below its centre, along `up` (`_sole_drop`).
 fn sole_drop(c: &LimbChain, a: f64, theta: f64, angle: f64, up: Vec3) -> f64 {
     let d = angle - a;
-    let (sd, cd) = d.sin_cos();
-    let (st, ct) = theta.sin_cos();
-    let (sa, ca) = a.sin_cos();
+    let (sd, cd) = sin_cos(d);
+    let (st, ct) = sin_cos(theta);
+    let (sa, ca) = sin_cos(a);
     let zx = up[0] * (ca * cd - sa * ct * sd) - up[1] * st * sd + up[2] * (sa * cd + ca * ct * sd);
     let zy = -up[0] * sa * st + up[1] * ct + up[2] * ca * st;
     let heel = c.sole_x.0 - c.sole.0;
@@ -265,10 +272,11 @@ fn abduct(
         }
     };
     let (jx, jz) = joints[m];
-    let (uz, ux) = a.sin_cos();
+    let (uz, ux) = sin_cos(a);
     let mut theta = 0.0;
     let (mut along, mut across, mut lat) = (0.0, 0.0, 0.0);
-    for _ in 0..2 {
+    for pass in 0..2 {
+        let before = theta;
         let lift = (need + sole_drop(c, a, theta, angle, ground_up)).max(0.0);
         let (tx, ty, tz) = (
             target[0] + lift * up[0],
@@ -282,6 +290,9 @@ fn abduct(
         along = (tx - jx) * ux + (tz - jz) * uz;
         across = -(tx - jx) * uz + (tz - jz) * ux;
         theta = lat.atan2(-across).clamp(-ABD_LIMIT, ABD_LIMIT);
+        if pass == 0 && theta == before {
+            break; // the second pass would repeat the first (a target in the limb's plane)
+        }
     }
     // where the abduction stops at its limit, keep the target's height below the joint
     // (r cos theta = -across), not its distance: the hoof falls short inwards, not low
@@ -289,12 +300,12 @@ fn abduct(
     let r = if held {
         -across / theta.cos()
     } else {
-        across.hypot(lat)
+        (across * across + lat * lat).sqrt()
     };
     (
         theta,
         (jx + along * ux + r * uz, jz + along * uz - r * ux),
-        along.hypot(r),
+        (along * along + r * r).sqrt(),
     )
 }
 
@@ -322,11 +333,10 @@ fn reach_limb(
         return theta;
     };
     for p in 0..ABD_PASSES {
-        solve_limb(c, base, q, plane, angle, st, joints, end);
+        (joints, end) = solve_limb(c, base, q, plane, angle, st, joints, end);
         if p == ABD_PASSES - 1 {
             break;
         }
-        end = chain_points(c, base, q, &mut joints[..n]);
         let (theta2, plane2, _) =
             abduct(c, base, q, &joints[..n], target, angle, up, need, ground_up);
         if arm * (theta2 - theta).abs() <= ABD_TOLERANCE {
@@ -462,6 +472,9 @@ impl Planter {
                 // the corners' y extent, as the reference takes it
                 half_width: ((c[1] + size[1] / 2.0) - (c[1] - size[1] / 2.0)) / 2.0,
                 slots: Vec::new(),
+                free: [0; 8],
+                weight: [0.0; 8],
+                n_free: 0,
             });
         }
         let sacral = sk.bones.iter().position(|b| b.role == "sacral").map(|i| {
@@ -507,6 +520,15 @@ impl Planter {
                     })
                 })
                 .collect();
+        }
+        for c in chains.iter_mut() {
+            for k in 0..c.dofs.len() {
+                if c.dofs[k].is_some() {
+                    c.free[c.n_free] = k;
+                    c.weight[c.n_free] = 1.0 / c.cost[k];
+                    c.n_free += 1;
+                }
+            }
         }
         p.chains = Arc::new(chains);
         let r: Vec<f64> = (0..4).map(|k| p.root_in_thoracic(k, 0.0).0).collect();
@@ -557,7 +579,8 @@ impl Planter {
         let e = 0.5 * (c.sole_x.1 - c.sole_x.0);
         let sx = (g.height(x + e, y) - g.height(x - e, y)) / (2.0 * e);
         let sy = (g.height(x, y + e) - g.height(x, y - e)) / (2.0 * e);
-        let along = sx * heading.cos() + sy * heading.sin();
+        let (sh, ch) = sin_cos(heading);
+        let along = sx * ch + sy * sh;
         (g.height(x, y), along.atan(), (sx, sy))
     }
 
@@ -686,8 +709,8 @@ impl Planter {
         let heave = hind + (fore - hind) * (0.0 - self.x_hind) / lever + tc[0];
         let roll = tc[2].to_radians() + lean;
         let z = self.z_rest + heave;
-        let (sp, cp) = pitch.sin_cos();
-        let (sr, cr) = roll.sin_cos();
+        let (sp, cp) = sin_cos(pitch);
+        let (sr, cr) = sin_cos(roll);
         let r = [
             [cp, -sp * sr, -sp * cr],
             [0.0, cr, -sr],
@@ -708,16 +731,21 @@ impl Planter {
         self.trunk_from(fore, hind, &tc, root_x, lean)
     }
 
-    /// The lean into the turn (rad) of a trunk at track x `root_x` moving at `v`.
-    fn lean_at(&self, kg: &Kgts, root_x: f64, v: f64) -> f64 {
-        let kbar = kg.path().trunk_frame(root_x, self.x_fore, self.x_hind).3;
-        lean(v, kbar, kg.library().gravity)
+    /// The path's frame under a trunk at track x `root_x` (`Path::trunk_frame`).
+    fn frame_at(&self, kg: &Kgts, root_x: f64) -> TrunkFrame {
+        kg.path().trunk_frame(root_x, self.x_fore, self.x_hind)
     }
 
-    /// A track trunk (r, p) at track x `root_x` laid on the path (`_to_world`).
-    fn to_world(&self, kg: &Kgts, r: &Mat3, p: Vec3, root_x: f64) -> (Mat3, Vec3) {
-        let (ox, oy, heading, _) = kg.path().trunk_frame(root_x, self.x_fore, self.x_hind);
-        let (s, c) = heading.sin_cos();
+    /// The lean into the turn (rad) of a trunk on path frame `tf` moving at `v`.
+    fn lean_at(&self, kg: &Kgts, tf: TrunkFrame, v: f64) -> f64 {
+        lean(v, tf.3, kg.library().gravity)
+    }
+
+    /// A track trunk (r, p) whose path frame is `tf` (at its track x `root_x`) laid on the
+    /// path (`_to_world`).
+    fn to_world(&self, tf: TrunkFrame, r: &Mat3, p: Vec3, root_x: f64) -> (Mat3, Vec3) {
+        let (ox, oy, heading, _) = tf;
+        let (s, c) = sin_cos(heading);
         let mut w = *r;
         for j in 0..3 {
             w[0][j] = c * r[0][j] - s * r[1][j];
@@ -753,7 +781,9 @@ impl Planter {
         share: f64,
     ) -> (f64, f64) {
         let mut drop = [0.0; 4];
-        let (sh, ch) = r[1][0].atan2(r[0][0]).sin_cos();
+        // the heading's sine and cosine: the trunk's forward axis on the ground plane
+        let h = (r[0][0] * r[0][0] + r[1][0] * r[1][0]).sqrt();
+        let (sh, ch) = (r[1][0] / h, r[0][0] / h);
         for (k, dk) in drop.iter_mut().enumerate() {
             let c = &self.chains[k];
             let w = self.limb_root_world(k, r, p, tuck);
@@ -802,7 +832,7 @@ impl Planter {
             return [w[0], w[1], 0.0];
         }
         let (wx, wy) = kg.path().bend(w[0], w[1]);
-        let heading = kg.path().trunk_frame(p[0], self.x_fore, self.x_hind).2;
+        let heading = self.frame_at(kg, p[0]).2;
         [w[0], w[1], self.stand(k, wx, wy, heading).0]
     }
 
@@ -810,7 +840,7 @@ impl Planter {
     fn free_trunk_at(&self, kg: &Kgts, sigma: f64) -> (Mat3, Vec3, f64) {
         let t = kg.time_of(sigma);
         let x = kg.root_x_at(t);
-        let lean = self.lean_at(kg, x, kg.velocity_at(t));
+        let lean = self.lean_at(kg, self.frame_at(kg, x), kg.velocity_at(t));
         let (r, p, _, _, _, tuck) = self.trunk(kg, sigma, x, lean);
         (r, p, tuck)
     }
@@ -818,7 +848,7 @@ impl Planter {
     /// Limb k's first joint on the ground plane at stage `lift` with the unguarded trunk.
     fn hip_at(&self, kg: &Kgts, k: usize, lift: f64) -> [f64; 2] {
         let (r, p, tuck) = self.free_trunk_at(kg, lift);
-        let (wr, wp) = self.to_world(kg, &r, p, p[0]); // p[0]: the track x
+        let (wr, wp) = self.to_world(self.frame_at(kg, p[0]), &r, p, p[0]); // p[0]: track x
         let w = self.limb_root_world(k, &wr, wp, tuck);
         [w[0], w[1]]
     }
@@ -876,7 +906,9 @@ impl Planter {
         }
         let (fore, hind, tc) = self.offsets(kg, sigma, root_x, tc);
         let path = kg.path();
-        let lean = self.lean_at(kg, root_x, velocity);
+        // the path's frame under the trunk now: every step below lays the trunk on it
+        let tf = self.frame_at(kg, root_x);
+        let lean = self.lean_at(kg, tf, velocity);
         let free = self.trunk_from(fore, hind, &tc, root_x, lean);
         // the plants on the path
         let mut on_path = plants;
@@ -888,7 +920,7 @@ impl Planter {
             // a lifted limb is held to its plant carried along with its shoulder or hip since
             // lift-off, its weight fading over GUARD_RELEASE stages
             let mut held = on_path;
-            let (fwr, fwp) = self.to_world(kg, &free.0, free.1, root_x);
+            let (fwr, fwp) = self.to_world(tf, &free.0, free.1, root_x);
             for (k, wk) in weight.iter_mut().enumerate() {
                 let (_, lift, _) = cycles[k];
                 if sigma < lift {
@@ -914,7 +946,7 @@ impl Planter {
             let (mut f, mut h) = (fore, hind);
             let mut t = free;
             for _ in 0..GUARD_PASSES {
-                let (wr, wp) = self.to_world(kg, &t.0, t.1, root_x);
+                let (wr, wp) = self.to_world(tf, &t.0, t.1, root_x);
                 let (down_f, down_h) = self.reach_drops(&wr, wp, t.5, &held, &weight, st.reach);
                 f -= down_f;
                 h -= down_h;
@@ -924,8 +956,8 @@ impl Planter {
         } else {
             free
         };
-        let (wr, wp) = self.to_world(kg, &r, p, root_x);
-        let (_, _, heading, curvature) = path.trunk_frame(root_x, self.x_fore, self.x_hind);
+        let (wr, wp) = self.to_world(tf, &r, p, root_x);
+        let (_, _, heading, curvature) = tf;
         if let Some(d) = self.lumbosacral {
             q[d] = tuck;
         }
@@ -944,6 +976,9 @@ impl Planter {
         if !st.enabled {
             return out;
         }
+        // the planted trunk's heading (world) and pitch (track): the same for every limb
+        let heading_w = wr[1][0].atan2(wr[0][0]);
+        let pitch_w = r[2][0].atan2(r[0][0]);
         for (k, &plant) in plants.iter().enumerate() {
             let (_, lift, end) = cycles[k];
             let n = self.chains[k].rest.len();
@@ -973,9 +1008,8 @@ impl Planter {
             let mut tz = plant[2] + (kin[2] - plant[2]) * s_lo;
             // where a hoof standing under the target would be, and its sole's tilt
             let (wx, wy) = path.bend(tx, ty);
-            let (g, slope, (sx, sy)) = self.stand(k, wx, wy, wr[1][0].atan2(wr[0][0]));
+            let (g, slope, (sx, sy)) = self.stand(k, wx, wy, heading_w);
             tz += (g - tz) * s_td;
-            let pitch_w = r[2][0].atan2(r[0][0]);
             let aim = slope + (a_kin + pitch_w - slope) * s_lo * (1.0 - s_td);
             let c = &self.chains[k];
             // the sole's lowest corner stays on or above the ground (`need`: the floor's

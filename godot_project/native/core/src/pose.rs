@@ -156,12 +156,11 @@ pub fn sin_cos(x: f64) -> (f64, f64) {
                         + r2 * (-1.0 / 3_628_800.0
                             + r2 * (1.0 / 479_001_600.0
                                 + r2 * (-1.0 / 87_178_291_200.0 + r2 / 20_922_789_888_000.0))))));
-    match (n as i64) & 3 {
-        0 => (s, c),
-        1 => (c, -s),
-        2 => (-s, -c),
-        _ => (-c, s),
-    }
+    // the quadrant's (sin, cos) from a table, not a branch: the quadrants of a herd's angles
+    // come in no order a branch predictor could learn
+    let t = [s, c, -s, -c];
+    let q = (n as i64 & 3) as usize;
+    (t[q], t[(q + 1) & 3])
 }
 
 /// The skeleton's posing data, precomputed.
