@@ -34,7 +34,7 @@ func build(path: String, lib_bones: Array, count: int) -> String:
 		return "%d bones, the shader takes %d" % [lib_bones.size(), MAX_BONES]
 	var doc := GLTFDocument.new()
 	var state := GLTFState.new()
-	if doc.append_from_file(path, state) != OK:
+	if not FileAccess.file_exists(path) or doc.append_from_file(path, state) != OK:
 		return "cannot read %s" % path
 	var scene := doc.generate_scene(state)
 	var why := _take(scene, lib_bones)

@@ -133,6 +133,22 @@ func test_the_skinned_bodies_stand_on_their_hooves() -> void:
 	print("herd bodies: every hoof in contact has its lowest vertex within %.1f mm of the ground" % (worst * 1000.0))
 
 
+## A body that does not fit the library (another morphology's, or no file) is refused with the
+## reason, and the herd draws that member with capsules instead.
+func test_a_body_that_does_not_fit_is_refused() -> void:
+	var lib = ClassDB.instantiate("KgtsLibrary")
+	if not check(lib.load(ProjectSettings.globalize_path("res://data/herd/colt_26w.gaits.json")), "library"):
+		return
+	var bones: Array = lib.get_bones()
+	var body = load("res://scenes/herd_body.gd").new()
+	var why: String = body.build("res://data/herd/colt_84w.glb", bones, 3)
+	check(why.contains("is not where this skeleton has it"), "another morphology's body: %s" % why)
+	why = body.build("res://data/herd/no_such_body.glb", bones, 3)
+	check(why.contains("cannot read"), "a missing body: %s" % why)
+	check_eq(body.build("res://data/herd/colt_26w.glb", bones, 3), "", "its own body")
+	body.free()
+
+
 func test_a_bad_manifest_is_an_error_not_a_crash() -> void:
 	var node = load("res://scenes/herd.gd").new()
 	var path := "user://bad_herd.json"

@@ -24,7 +24,9 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
+from ..body.mesh import build_body
 from ..export import usd as usd_export
+from ..export.gltf import read_gltf, write_gltf
 from ..export.library import library_to_json, write_library
 from ..fileio import write_bytes_atomic, write_json_atomic, write_text_atomic
 from ..kgts.build import build_kgts_data
@@ -131,9 +133,6 @@ def export_body(path: Path, skeleton: Any, motion: Path, gait: str, sex: str,
     """The member's skinned body as glTF (`export gltf`'s body at BODY_VOXEL, one cycle of its
     motion as the clip), which the Godot herd scene draws every horse of the member with
     (scenes/herd_body.gd); reopened and checked."""
-    from ..body.mesh import build_body
-    from ..export.gltf import read_gltf, write_gltf
-
     clip = usd_export.gait_cycle_clip(skeleton, gait, load_gait(motion), froude=froude)
     body = build_body(skeleton, coat=BODY_COATS[sex], voxel=BODY_VOXEL)
     write_gltf(path, skeleton, body, [clip], fps=24.0)
