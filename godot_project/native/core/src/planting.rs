@@ -13,6 +13,7 @@ use crate::kgts::{Frame, Kgts};
 use crate::library::{Geometry, PlantSettings, Skeleton, LIMBS};
 use crate::path::lean;
 use crate::pose::{sin_cos, Mat3, Vec3};
+use crate::terrain::Ground;
 
 /// The path's frame under a trunk: origin x, y, heading, mean curvature (`Path::trunk_frame`).
 type TrunkFrame = (f64, f64, f64, f64);
@@ -20,7 +21,6 @@ type TrunkFrame = (f64, f64, f64, f64);
 /// sole centre (`chain_points`).
 type Joints = [(f64, f64); 8];
 type ChainEnd = (f64, (f64, f64));
-use crate::terrain::Ground;
 
 /// Cost of changing a joint's angle by the role of the bone it moves (`ROLE_COST`).
 fn role_cost(role: &str) -> f64 {
@@ -119,8 +119,8 @@ fn solve_limb(
     target: (f64, f64),
     angle: f64,
     st: &PlantSettings,
-    mut joints: [(f64, f64); 8],
-    mut end: (f64, (f64, f64)),
+    mut joints: Joints,
+    mut end: ChainEnd,
 ) -> (Joints, ChainEnd) {
     let n = c.rest.len();
     let l = st.angle_scale;
@@ -322,8 +322,8 @@ fn reach_limb(
     st: &PlantSettings,
     (up, ground_up): (Vec3, Vec3),
     need: f64,
-    mut joints: [(f64, f64); 8],
-    mut end: (f64, (f64, f64)),
+    mut joints: Joints,
+    mut end: ChainEnd,
 ) -> f64 {
     let n = c.rest.len();
     let (mut theta, mut plane, arm) =
