@@ -2,12 +2,13 @@
 ## morphology): one MultiMesh instance per horse, its vertices skinned on the GPU
 ## (herd_body.gdshader) from a texture of every horse's bone transforms, a row per horse
 ## (KgtsHerd.get_world_buffer), so that a member is one draw call and one texture upload a
-## frame however many horses it has. The body's bones must be the library's (names, and rest
-## positions within 1 mm: a body made for another morphology would be bent), else `build`
-## says why and the herd keeps the capsules.
+## frame however many horses it has. The body must fit the library's skeleton
+## (`HorseRig.open_body`, as the game horse's), else `build` says why and the herd keeps the
+## capsules.
 extends MultiMeshInstance3D
 
 const SHADER := preload("res://scenes/herd_body.gdshader")
+const HorseRig := preload("res://addons/muybridge/horse_rig.gd")
 ## bind_pose[] slots of the shader
 const MAX_BONES := 32
 ## half the culling box's side (m)
@@ -32,13 +33,11 @@ var _count := 0
 func build(path: String, lib_bones: Array, count: int) -> String:
 	if lib_bones.size() > MAX_BONES:
 		return "%d bones, the shader takes %d" % [lib_bones.size(), MAX_BONES]
-	var doc := GLTFDocument.new()
-	var state := GLTFState.new()
-	if not FileAccess.file_exists(path) or doc.append_from_file(path, state) != OK:
-		return "cannot read %s" % path
-	var scene := doc.generate_scene(state)
-	var why := _take(scene, lib_bones)
-	scene.free()
+	var body := HorseRig.open_body(path, lib_bones)
+	if body.error != "":
+		return body.error
+	var why := _take(body.scene, body.skeleton, lib_bones)
+	body.scene.free()
 	if why != "":
 		return "%s: %s" % [path, why]
 	_bones = lib_bones.size()
@@ -70,23 +69,16 @@ func build(path: String, lib_bones: Array, count: int) -> String:
 
 ## The body's mesh with each vertex's bones renumbered to the library's order (CUSTOM0) and
 ## their weights (CUSTOM1), and the bind pose of every library bone.
-func _take(scene: Node, lib_bones: Array) -> String:
-	var skels := scene.find_children("*", "Skeleton3D", true, false)
+func _take(scene: Node, skel: Skeleton3D, lib_bones: Array) -> String:
 	var mis := scene.find_children("*", "MeshInstance3D", true, false)
-	if skels.is_empty() or mis.is_empty():
+	if mis.is_empty():
 		return "no skinned mesh"
-	var skel: Skeleton3D = skels[0]
 	var mi: MeshInstance3D = mis[0]
 	if mi.skin == null or mi.mesh == null:
 		return "no skin"
 	var index := {}
 	for i in lib_bones.size():
 		index[lib_bones[i].name] = i
-		var b := skel.find_bone(lib_bones[i].name)
-		if b < 0:
-			return "no bone %s" % lib_bones[i].name
-		if skel.get_bone_rest(b).origin.distance_to(lib_bones[i].rest_transform.origin) > 1e-3:
-			return "bone %s is not where this skeleton has it" % lib_bones[i].name
 	# skin bind k -> library bone
 	var skin: Skin = mi.skin
 	var bind_bone := PackedInt32Array()

@@ -71,32 +71,50 @@ func build(bone_list: Array) -> void:
 	_use_body(body_path)
 
 
+## Opens a `muybridge export gltf` body at `path` for the skeleton whose bones are `bone_list`
+## (KgtsLibrary.get_bones()): {"scene": its root (the caller frees it), "skeleton": its
+## Skeleton3D, "map": the skeleton's bone index per library bone, "error": ""}, or {"error":
+## why}: no such file, no skeleton, or a bone missing or not at its rest position within 1 mm
+## (the same bone lengths and angles: a body made for another morphology would be bent).
+## Shared by this rig and the herd's skinned bodies (scenes/herd_body.gd).
+static func open_body(path: String, bone_list: Array) -> Dictionary:
+	var doc := GLTFDocument.new()
+	var state := GLTFState.new()
+	if not FileAccess.file_exists(path) or doc.append_from_file(path, state) != OK:
+		return {"error": "cannot read %s" % path}
+	var scene := doc.generate_scene(state)
+	var found := scene.find_children("*", "Skeleton3D", true, false)
+	var why := "" if found.size() > 0 else "no skeleton"
+	var skel: Skeleton3D = found[0] if found.size() > 0 else null
+	var map := []
+	for b in bone_list:
+		if why != "":
+			break
+		var i := skel.find_bone(b.name)
+		if i < 0:
+			why = "no bone %s" % b.name
+		elif skel.get_bone_rest(i).origin.distance_to(b.rest_transform.origin) >= 1e-3:
+			why = "bone %s is not where this skeleton has it" % b.name
+		map.append(i)
+	if why != "":
+		scene.free()
+		return {"error": "%s does not fit this skeleton: %s" % [path, why]}
+	return {"scene": scene, "skeleton": skel, "map": map, "error": ""}
+
+
 ## The skinned body in place of the capsules, if `path` has one whose bones are ours.
 func _use_body(path: String) -> void:
 	_skeleton = null
 	_skeleton_bone.clear()
 	if path == "" or not FileAccess.file_exists(path):
 		return
-	var doc := GLTFDocument.new()
-	var state := GLTFState.new()
-	if doc.append_from_file(path, state) != OK:
-		push_warning("horse_rig: cannot read %s; showing the capsule horse" % path)
+	var body := open_body(path, bones)
+	if body.error != "":
+		push_warning("horse_rig: %s; showing the capsule horse" % body.error)
 		return
-	var scene := doc.generate_scene(state)
-	var found := scene.find_children("*", "Skeleton3D", true, false)
-	var skel: Skeleton3D = found[0] if found.size() > 0 else null
-	var map := []
-	for b in bones:
-		map.append(skel.find_bone(b.name) if skel != null else -1)
-	var fits := skel != null and not map.has(-1)
-	for i in bones.size():
-		# the same bone lengths and angles: a body made for another morphology would be bent
-		var rest: Vector3 = bones[i].rest_transform.origin
-		fits = fits and skel.get_bone_rest(map[i]).origin.distance_to(rest) < 1e-3
-	if not fits:
-		push_warning("horse_rig: %s does not fit this skeleton; showing the capsule horse" % path)
-		scene.free()
-		return
+	var scene: Node = body.scene
+	var skel: Skeleton3D = body.skeleton
+	var map: Array = body.map
 	for player in scene.find_children("*", "AnimationPlayer", true, false):
 		player.queue_free()  # the runtime poses the horse, not the file's clips
 	scene.name = "Body"
