@@ -10,9 +10,8 @@
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex};
 
-use crate::expr::{to_series, Series, MAX_HARMONIC};
+use crate::expr::{each_harmonic, to_series, Series};
 use crate::library::{Library, SLOT_LIMB};
-use crate::pose::sin_cos;
 use crate::transition::{transition_curves, Piecewise};
 
 /// Slots per schedule group: the limbs FL, FR, HL, HR; the neck and head run on FL's
@@ -58,16 +57,9 @@ impl GaitCurves {
                     (Some(a), Some(b)) => Some(a.add(&b, 1.0)),
                     _ => None,
                 };
-                // keep it only where it agrees with the reference (insurance against a
-                // degenerate expression); 1e-10 leaves a wide margin inside the vectors' 1e-9
-                s.filter(|s| {
-                    s.harmonics() <= MAX_HARMONIC
-                        && (0..=8).all(|j| {
-                            let t = j as f64 / 8.0;
-                            let r = g.adjusted(slot, t, froude);
-                            (s.eval(t) - r).abs() <= 1e-10 * r.abs().max(1.0)
-                        })
-                })
+                // keep it only where it agrees with the reference; 1e-10 leaves a wide
+                // margin inside the vectors' 1e-9
+                s.filter(|s| s.agrees_with(|t| g.adjusted(slot, t, froude), 1e-10))
             })
             .collect();
         let groups = GROUP_SLOTS
@@ -134,20 +126,12 @@ impl GaitCurves {
         }
         let gs = &self.groups[group];
         let mut acc = gs.offset;
-        if !gs.sin.is_empty() {
-            // sin(h theta), cos(h theta) by the recurrence of `expr::harmonics`, summed as
-            // they come (no tables to fill)
-            let (s1, c1) = sin_cos(std::f64::consts::TAU * phase);
-            let (mut a, mut b) = (s1, c1);
-            for (h, (rs, rc)) in gs.sin.iter().zip(&gs.cos).enumerate() {
-                if h > 0 {
-                    (a, b) = (a * c1 + b * s1, b * c1 - a * s1);
-                }
-                for j in 0..WIDTH {
-                    acc[j] += rs[j] * a + rc[j] * b;
-                }
+        each_harmonic(phase, gs.sin.len(), |h, a, b| {
+            let (rs, rc) = (&gs.sin[h], &gs.cos[h]);
+            for j in 0..WIDTH {
+                acc[j] += rs[j] * a + rc[j] * b;
             }
-        }
+        });
         for (j, &s) in gs.slots.iter().enumerate() {
             out[s] = acc[j];
         }

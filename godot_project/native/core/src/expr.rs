@@ -452,6 +452,18 @@ impl Series {
         acc
     }
 
+    /// Whether it is a compiled form to keep for `reference`: no harmonic above MAX_HARMONIC
+    /// and within `tolerance` (relative, at least absolute) of it at t = 0, 1/8, .. 1
+    /// (insurance against a degenerate expression).
+    pub fn agrees_with(&self, reference: impl Fn(f64) -> f64, tolerance: f64) -> bool {
+        self.harmonics() <= MAX_HARMONIC
+            && (0..=8).all(|j| {
+                let t = j as f64 / 8.0;
+                let r = reference(t);
+                (self.eval(t) - r).abs() <= tolerance * r.abs().max(1.0)
+            })
+    }
+
     pub fn eval(&self, t: f64) -> f64 {
         let n = self.harmonics();
         if n == 0 {
@@ -468,15 +480,25 @@ impl Series {
 /// addition from the first harmonic: errors grow about k ulp, far inside 1e-9).
 #[inline]
 pub fn harmonics(t: f64, n: usize, sk: &mut [f64], ck: &mut [f64]) {
+    each_harmonic(t, n, |k, s, c| {
+        sk[k] = s;
+        ck[k] = c;
+    });
+}
+
+/// `f(k - 1, sin(k 2 pi t), cos(k 2 pi t))` for k = 1 .. n, by the recurrence of `harmonics`
+/// (for sums that take each harmonic as it comes, without tables).
+#[inline]
+pub fn each_harmonic(t: f64, n: usize, mut f: impl FnMut(usize, f64, f64)) {
     if n == 0 {
         return;
     }
     let (s1, c1) = crate::pose::sin_cos(std::f64::consts::TAU * t);
-    sk[0] = s1;
-    ck[0] = c1;
+    let (mut s, mut c) = (s1, c1);
+    f(0, s, c);
     for k in 1..n {
-        sk[k] = sk[k - 1] * c1 + ck[k - 1] * s1;
-        ck[k] = ck[k - 1] * c1 - sk[k - 1] * s1;
+        (s, c) = (s * c1 + c * s1, c * c1 - s * s1);
+        f(k, s, c);
     }
 }
 

@@ -13,7 +13,7 @@ use std::sync::Arc;
 use serde_json::Value;
 
 use crate::doc::{DocError, DocResult, Node};
-use crate::expr::{to_series, Expr, Series, MAX_HARMONIC};
+use crate::expr::{to_series, Expr, Series};
 use crate::json::{load_json_file, parse_json};
 use crate::LoadError;
 
@@ -935,16 +935,9 @@ fn read_gait(node: &Node, name: &str) -> DocResult<Gait> {
 }
 
 /// A trunk curve as a sum of sinusoids, kept only where it agrees with the AST within 1e-12
-/// at check points (as `GaitCurves` keeps a slot's).
+/// (`Series::agrees_with`, as `GaitCurves` keeps a slot's).
 fn compile_trunk(e: &Expr) -> Option<Series> {
-    to_series(e, 0.0).filter(|s| {
-        s.harmonics() <= MAX_HARMONIC
-            && (0..=8).all(|j| {
-                let t = j as f64 / 8.0;
-                let r = e.eval(t, 0.0);
-                (s.eval(t) - r).abs() <= 1e-12 * r.abs().max(1.0)
-            })
-    })
+    to_series(e, 0.0).filter(|s| s.agrees_with(|t| e.eval(t, 0.0), 1e-12))
 }
 
 fn read_kinematics(kin: &Node) -> DocResult<Kinematics> {

@@ -448,6 +448,14 @@ impl Planter {
                     abd = Some((k, j.dofs[1].index, j.lateral_sign));
                 }
             }
+            // the solver's free DOFs and their weights
+            let (mut free, mut weight, mut n_free) = ([0; 8], [0.0; 8], 0);
+            for (k, (d, w)) in dofs.iter().zip(&cost).enumerate() {
+                if d.is_some() {
+                    (free[n_free], weight[n_free]) = (k, 1.0 / w);
+                    n_free += 1;
+                }
+            }
             let hoof = &sk.bones[*bones.last().expect("a hoof")];
             let (c, size) = match hoof.geometry {
                 Geometry::Box { center, size } => (center, size),
@@ -472,9 +480,9 @@ impl Planter {
                 // the corners' y extent, as the reference takes it
                 half_width: ((c[1] + size[1] / 2.0) - (c[1] - size[1] / 2.0)) / 2.0,
                 slots: Vec::new(),
-                free: [0; 8],
-                weight: [0.0; 8],
-                n_free: 0,
+                free,
+                weight,
+                n_free,
             });
         }
         let sacral = sk.bones.iter().position(|b| b.role == "sacral").map(|i| {
@@ -520,15 +528,6 @@ impl Planter {
                     })
                 })
                 .collect();
-        }
-        for c in chains.iter_mut() {
-            for k in 0..c.dofs.len() {
-                if c.dofs[k].is_some() {
-                    c.free[c.n_free] = k;
-                    c.weight[c.n_free] = 1.0 / c.cost[k];
-                    c.n_free += 1;
-                }
-            }
         }
         p.chains = Arc::new(chains);
         let r: Vec<f64> = (0..4).map(|k| p.root_in_thoracic(k, 0.0).0).collect();
