@@ -7,6 +7,7 @@ motion optimised for it (the sequential approach of §9.2.3), exported for Godot
     NAME.GAIT.gait          its motion (App. C.1.1)
     NAME.gaits.json         its gait library (format muybridge-gait-library 1, unchanged)
     NAME.usda               its USD stage (when the USD exporter is available)
+    NAME.glb                its skinned body (`export_body`), which the Godot herd draws
 
 and, for the whole herd, `herd.usda`: one stage with every member's stage as a payload
 `count` times, side by side (one row per morphology), and `report.md` (`herd_report`).
