@@ -218,8 +218,11 @@ def chain_points(chain: LimbChain, base: tuple[np.ndarray, np.ndarray, np.ndarra
 
 
 # residual (m; the sole angle's counted in angle_scale metres per radian) at which a limb
-# counts as solved: a further step would move the sole by a picometre and a joint by ~1e-11 rad
-SOLVED = 1e-12
+# counts as solved: 0.1 mm, 0.06 degree of sole angle, far below what a person sees or the
+# realism measure's 1 cm slide bar; a third of the planted limbs get there a step early
+# (Table 10.2 plan: 44 % of solves within it after 2 steps, 78 % after 3), which is 8 % of
+# a herd frame (callgrind, 1000 horses). 1e-12 took every step a limb could.
+SOLVED = 1e-4
 #: times a step that does not lower the residual is halved before the frame stops (module doc)
 HALVINGS = 5
 

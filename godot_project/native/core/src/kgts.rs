@@ -230,6 +230,29 @@ pub struct Kgts {
     steering: Steering,
 }
 
+/// `x` modulo `m` (> 0) in [0, m): `fmod`, then `+ m` below 0, to the bit (a zero may come
+/// out +0 where `fmod` gave -0, as Python's `%` has it), without the
+/// software `fmod` (~90 instructions, 8 calls a horse a frame in a herd, more the longer a
+/// gait runs from its anchor). With n = floor(x / m) right, x - n m (one rounding, `mul_add`)
+/// is the exact remainder (x >= 0) or the rounded remainder + m (x < 0), what `fmod` and the
+/// `+ m` give; where x / m rounded n off by one the result leaves [0, m) and `fmod` decides.
+#[inline]
+pub(crate) fn floor_mod(x: f64, m: f64) -> f64 {
+    if (0.0..m).contains(&x) {
+        return x;
+    }
+    let r = (-(x / m).floor()).mul_add(m, x);
+    if (0.0..m).contains(&r) {
+        return r;
+    }
+    let r = x % m;
+    if r < 0.0 {
+        r + m
+    } else {
+        r
+    }
+}
+
 /// Entries kept before the current time before old ones are dropped.
 const KEEP: usize = 16;
 /// Metres of path kept behind the root (hind plants lie within 3 m of it).
@@ -828,10 +851,7 @@ impl Kgts {
             let seg = &segs[i];
             *out = match &seg.kind {
                 SegKind::Gait { anchor, curves } => {
-                    let mut r = (sigma - anchor) % self.s;
-                    if r < 0.0 {
-                        r += self.s;
-                    }
+                    let r = floor_mod(sigma - anchor, self.s);
                     let u = r / self.s;
                     curves.eval_group(&self.lib, limb, u, self.exact, &mut angles);
                     LimbFrame {
@@ -912,10 +932,7 @@ impl Kgts {
                 let u = if end {
                     1.0
                 } else {
-                    let mut r = (at - anchor) % self.s;
-                    if r < 0.0 {
-                        r += self.s;
-                    }
+                    let r = floor_mod(at - anchor, self.s);
                     r / self.s
                 };
                 curves.eval_group(&self.lib, limb, u, self.exact, out);
@@ -933,10 +950,7 @@ impl Kgts {
         let seg = self.segment_at(0, sigma);
         match &seg.kind {
             SegKind::Gait { anchor, .. } => {
-                let mut r = (sigma - anchor) % self.s;
-                if r < 0.0 {
-                    r += self.s;
-                }
+                let r = floor_mod(sigma - anchor, self.s);
                 self.lib.gait(seg.gait).trunk_values(r / self.s)
             }
             SegKind::Transition { stages, source, .. } => {
@@ -1032,5 +1046,58 @@ impl Frame {
             "limbs": limbs,
             "angles": self.angles.to_vec(),
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::floor_mod;
+
+    /// What `floor_mod` replaces: `fmod`, then `+ m` below 0.
+    fn by_fmod(x: f64, m: f64) -> f64 {
+        let r = x % m;
+        if r < 0.0 {
+            r + m
+        } else {
+            r
+        }
+    }
+
+    /// the same bits, or both zero
+    fn same(x: f64, m: f64) {
+        let (a, b) = (floor_mod(x, m), by_fmod(x, m));
+        assert!(
+            a.to_bits() == b.to_bits() || a == 0.0 && b == 0.0,
+            "{x} mod {m}: {a} {b}"
+        );
+    }
+
+    #[test]
+    fn floor_mod_is_fmod_to_the_bit() {
+        // cycle lengths of 100 stages and odd ones; phases from far behind to a day ahead,
+        // on and next to multiples of the cycle (where x / m rounds to the wrong integer)
+        let mut state: u64 = 0x9e37_79b9_7f4a_7c15;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        for m in [100.0, 1.0, 0.1, 37.25, 99.999_999_999_99, 1e-3] {
+            for k in -2000..2000 {
+                let base = k as f64 * m;
+                for x in [
+                    base,
+                    f64::from_bits(base.to_bits() + 1),
+                    f64::from_bits(base.to_bits().wrapping_sub(1)),
+                ] {
+                    same(x, m);
+                }
+            }
+            for _ in 0..200_000 {
+                let x = (next() - 0.3) * 8.64e6 * next().powi(3);
+                same(x, m);
+            }
+        }
     }
 }

@@ -84,23 +84,27 @@ fn chain_points(
     joints: &mut [(f64, f64)],
 ) -> (f64, (f64, f64)) {
     let (mut x, mut z, mut a) = base;
-    for k in 0..c.rest.len() {
-        if k > 0 {
-            let (ax, az) = c.anchors[k - 1];
-            let (dx, dz) = rot(a, ax, az);
-            x += dx;
-            z += dz;
-        }
-        joints[k] = (x, z);
-        a = a + c.rest[k] + q[k];
+    // zipped, not indexed: the loop runs without bounds checks (a herd frame makes ~20
+    // of these calls a horse)
+    let n = c.rest.len();
+    let (rest, q, joints) = (&c.rest[..n], &q[..n], &mut joints[..n]);
+    joints[0] = (x, z);
+    a = a + rest[0] + q[0];
+    let rest_q = rest[1..].iter().zip(&q[1..]);
+    for ((joint, (r, qk)), &(ax, az)) in joints[1..].iter_mut().zip(rest_q).zip(&c.anchors) {
+        let (dx, dz) = rot(a, ax, az);
+        x += dx;
+        z += dz;
+        *joint = (x, z);
+        a = a + r + qk;
     }
     let (sx, sz) = rot(a, c.sole.0, c.sole.1);
     (a, (x + sx, z + sz))
 }
 
 /// Residual (m; the sole angle's in `angle_scale` metres per radian) at which a limb counts
-/// as solved (`SOLVED`).
-const SOLVED: f64 = 1e-12;
+/// as solved (`SOLVED`: 0.1 mm; the reference says why).
+const SOLVED: f64 = 1e-4;
 /// Times a step that does not lower the residual is halved before the frame stops
 /// (`HALVINGS`).
 const HALVINGS: usize = 5;
@@ -127,6 +131,9 @@ fn solve_limb(
     let lam = st.damping;
     let m = c.n_free;
     let (free, weight) = (&c.free[..m], &c.weight[..m]);
+    // whole fixed-size arrays: copied inline, where a slice of length n calls memcpy
+    let mut qa = [0.0; 8];
+    qa[..n].copy_from_slice(q);
     for _ in 0..st.iterations {
         let (a, (ex, ez)) = end;
         let (rx, rz, ra) = (target.0 - ex, target.1 - ez, l * (angle - a));
@@ -181,19 +188,18 @@ fn solve_limb(
         // take the step where it lowers the residual, else halve it
         let mut scale = 1.0;
         let mut taken = false;
-        let mut trial = [0.0; 8];
         let mut trial_joints = [(0.0, 0.0); 8];
         for _ in 0..=HALVINGS {
-            trial[..n].copy_from_slice(&q[..n]);
+            let mut trial = qa;
             for i in 0..m {
-                trial[free[i]] = q[free[i]] + scale * step[i];
+                trial[free[i]] = qa[free[i]] + scale * step[i];
             }
             let trial_end = chain_points(c, base, &trial[..n], &mut trial_joints[..n]);
             let (at, (xt, zt)) = trial_end;
             let (ux, uz, ua) = (target.0 - xt, target.1 - zt, l * (angle - at));
             if ux * ux + uz * uz + ua * ua < err {
-                q[..n].copy_from_slice(&trial[..n]);
-                joints[..n].copy_from_slice(&trial_joints[..n]);
+                qa = trial;
+                joints = trial_joints;
                 end = trial_end;
                 taken = true;
                 break;
@@ -204,6 +210,7 @@ fn solve_limb(
             break; // no step lowers its residual: it stops here
         }
     }
+    q.copy_from_slice(&qa[..n]);
     (joints, end)
 }
 
@@ -414,6 +421,9 @@ pub struct Planter {
     length: [f64; 4],
     n_dof: usize,
     cache: [Option<Cycle>; 4],
+    /// each limb's cycle before its cached one, kept for its soles: a plant's trunk at a
+    /// past touchdown or lift-off reads the other limbs' cycles then, some already ended
+    previous: [Option<Cycle>; 4],
     /// what the hooves stand on (flat unless `set_ground`)
     ground: Ground,
     /// where each limb's share of the trunk's height reads the ground: under its first
@@ -509,6 +519,7 @@ impl Planter {
             length: [0.0; 4],
             n_dof: sk.dof_order.len(),
             cache: [None; 4],
+            previous: [None; 4],
             ground: Ground::Flat,
             ground_points: [(0.0, 0.0); 4],
         };
@@ -555,6 +566,7 @@ impl Planter {
     /// Drops the cached plants (a new run: its cycles may repeat an old run's stages).
     pub fn forget(&mut self) {
         self.cache = [None; 4];
+        self.previous = [None; 4];
     }
 
     /// The ground's height under track point (x, y), queried where the path lays it.
@@ -615,9 +627,12 @@ impl Planter {
         let mut d = [0.0; 4];
         for (k, dk) in d.iter_mut().enumerate() {
             let (start, lift, end) = kg.limb_cycle(k, sigma);
-            let soles = match self.cache[k] {
-                Some(c) if c.start == start && c.lift == lift && c.end == end => c.soles,
-                _ => self.cycle_soles(kg, k, (start, lift, end), sigma),
+            let same = |c: &Option<Cycle>| {
+                c.filter(|c| c.start == start && c.lift == lift && c.end == end)
+            };
+            let soles = match same(&self.cache[k]).or_else(|| same(&self.previous[k])) {
+                Some(c) => c.soles,
+                None => self.cycle_soles(kg, k, (start, lift, end), sigma),
             };
             let (_, bz, a) = self.root_in_thoracic(k, tuck);
             let e = |(x, z): (f64, f64)| self.z_rest + (bz + rot(a, x, z).1);
@@ -859,38 +874,39 @@ impl Planter {
         let mut cycles = [(0.0, 0.0, 0.0); 4];
         let mut plants = [[0.0; 3]; 4];
         let mut weight = [0.0; 4];
+        // every limb's new cycle's soles first, in the cache: the plants' trunks read them
+        let mut new = [false; 4];
         for k in 0..4 {
             let (start, lift, end) = kg.limb_cycle(k, sigma);
             cycles[k] = (start, lift, end);
-            let c = match self.cache[k] {
-                Some(c)
-                    if c.start == start
-                        && c.lift == lift
-                        && c.end == end
-                        && c.planted == st.enabled =>
-                {
-                    c
+            let cached = self.cache[k].filter(|c| {
+                c.start == start && c.lift == lift && c.end == end && c.planted == st.enabled
+            });
+            if cached.is_none() {
+                let soles = self.cycle_soles(kg, k, (start, lift, end), sigma);
+                if self.cache[k].is_some_and(|c| c.start != start) {
+                    self.previous[k] = self.cache[k];
                 }
-                _ => {
-                    // the soles first, in the cache: the plant's trunk reads them
-                    let mut c = Cycle {
-                        start,
-                        planted: st.enabled,
-                        plant: [0.0; 3],
-                        lift,
-                        end,
-                        soles: self.cycle_soles(kg, k, (start, lift, end), sigma),
-                        hip_lift: None,
-                    };
-                    self.cache[k] = Some(c);
-                    if st.enabled {
-                        c.plant = self.plant(kg, k, start, sigma);
-                        self.cache[k] = Some(c);
-                    }
-                    c
+                self.cache[k] = Some(Cycle {
+                    start,
+                    planted: st.enabled,
+                    plant: [0.0; 3],
+                    lift,
+                    end,
+                    soles,
+                    hip_lift: None,
+                });
+                new[k] = true;
+            }
+        }
+        for k in 0..4 {
+            if new[k] && st.enabled {
+                let plant = self.plant(kg, k, cycles[k].0, sigma);
+                if let Some(c) = self.cache[k].as_mut() {
+                    c.plant = plant;
                 }
-            };
-            plants[k] = c.plant;
+            }
+            plants[k] = self.cache[k].map_or([0.0; 3], |c| c.plant);
         }
         // every limb's kinematic chain once: the trunk's offsets and the solves start from it
         let tc = kg.trunk_at(sigma);

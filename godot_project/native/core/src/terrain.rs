@@ -65,12 +65,7 @@ impl Terrain {
         let f = (w - origin) / self.cell;
         let span = (points - 1) as f64;
         if self.periodic {
-            let r = f % span;
-            if r < 0.0 {
-                r + span
-            } else {
-                r
-            }
+            crate::kgts::floor_mod(f, span)
         } else {
             f.clamp(0.0, span)
         }
