@@ -8,8 +8,14 @@ import pytest
 from muybridge import DATA_DIR
 from muybridge.errors import ConfigError
 from muybridge.experiments.config import load_config, parse_config
-from muybridge.experiments.grammars import build_grammar, grammar_text, seed_curves
+from muybridge.experiments.grammars import (
+    build_grammar,
+    grammar_text,
+    seed_curves,
+    seed_phenotype,
+)
 from muybridge.ge import Mapper, ramped_half_and_half
+from muybridge.ge.derive import derive_genome
 from muybridge.motion.gaitfile import load_gait
 from muybridge.motion.phenotype import phenotype_motion
 
@@ -108,3 +114,21 @@ def test_committed_configs_build(tmp_path):
         if "optimise" in data and (p.parent.parent.parent / data["optimise"].get(
                 "seed_gait", "data/seed/trot.gait")).exists():
             build_grammar(load_config(p))
+
+
+def test_swing_gain_wraps_the_stance_warp_and_writes_the_seed_unchanged():
+    c = config(extensions=("stance_warp", "swing_gain", "seed_gain"))
+    g = build_grammar(c)
+    for text in phenotypes(g, 10):
+        assert text.startswith("SWING ") and text.splitlines()[1].startswith("WARP ")
+        [block] = phenotype_motion(text)
+        assert len(block.curves) == 12
+    seed = seed_phenotype(c)
+    assert seed.startswith("SWING 1 0.85 1 0.85\nWARP 0 0\n")
+    assert derive_genome(g, seed) is not None
+    [block] = phenotype_motion(seed)
+    for name, curve in load_gait(SEED).curves.items():
+        np.testing.assert_allclose(block.curves[name].evaluate(T), curve.evaluate(T),
+                                   atol=1e-9)
+    with pytest.raises(ConfigError, match="swing_gain extension wraps the stance warp"):
+        grammar_text(config(extensions=("swing_gain",)))

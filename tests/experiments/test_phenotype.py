@@ -13,11 +13,13 @@ from muybridge.motion.bones import SYM_CURVES
 from muybridge.motion.gaitfile import parse_gait_blocks
 from muybridge.motion.phenotype import (
     MAX_WARP,
+    SWING_MEAN_SAMPLES,
     PhenotypeError,
     parse_phenotype,
     phenotype_gait_text,
     phenotype_motion,
     phenotype_warp,
+    swing_factor,
     warp_phase,
 )
 
@@ -109,3 +111,37 @@ def test_one_parser_reads_chapter_9_lines_and_refuses_what_is_no_phenotype():
                        (f"0\nWARP 0.1 0\n{body}", "before its cycle")):
         with pytest.raises(PhenotypeError, match=match):
             parse_phenotype(bad)
+
+
+def test_swing_gain_scales_each_pairs_excursion_about_its_mean_at_its_phase():
+    text = "SWING 0.5 0.9 0.25 0.7\nWARP -0.2 0\n" + "\n".join(CURVES)
+    [block] = phenotype_motion(text)
+    grid = np.arange(SWING_MEAN_SAMPLES) / SWING_MEAN_SAMPLES
+    for i, name in enumerate(SYM_CURVES):
+        d, k, p = (-0.2, 0.5, 0.9) if i < 5 else ((0.0, 0.25, 0.7) if i < 9 else (0, 1, 0))
+        warped = expected(i, T + d * (1 - np.cos(2 * np.pi * T)) / 2)
+        mean = expected(i, grid + d * (1 - np.cos(2 * np.pi * grid)) / 2).mean()
+        want = mean + (warped - mean) * swing_factor(T, k, p)
+        np.testing.assert_allclose(block.curves[name].evaluate(T), want, atol=1e-9)
+    # the bump: the full gain at p, none half a cycle away
+    assert swing_factor(0.9, 0.5, 0.9) == pytest.approx(0.5)
+    assert swing_factor(0.4, 0.5, 0.9) == pytest.approx(1.0)
+
+
+def test_a_swing_gain_of_one_leaves_the_text_and_a_swing_holds_until_the_next():
+    plain = parse_phenotype("\n".join(CURVES)).curve_texts()
+    assert parse_phenotype("SWING 1 0.8 1 0.6\n" + "\n".join(CURVES)).curve_texts() == plain
+    text = "SWING 0.5 0.9 1 0.9\n" + "\n".join(CURVES) + "\nT\n" + "\n".join(CURVES)
+    texts = parse_phenotype(text).curve_texts()
+    assert texts[0] == texts[1] and texts[0][0] != plain[0][0] and texts[0][5] == plain[0][5]
+
+
+@pytest.mark.parametrize("line, message", [
+    ("SWING 0.5 0.9 1", "four numbers"), ("SWING 0 0.9 1 0.9", "gains"),
+    ("SWING 0.5 1.5 1 0.9", "phases"), ("SWING 0.5 x 1 0.9", "is not a number"),
+])
+def test_bad_swing_lines_raise_phenotype_errors(line, message):
+    with pytest.raises(PhenotypeError, match=message):
+        phenotype_motion(line + "\n" + "\n".join(CURVES))
+    with pytest.raises(PhenotypeError, match="before its cycle"):
+        parse_phenotype(CURVES[0] + "\nSWING 0.5 0.9 1 0.9\n" + "\n".join(CURVES[1:]))

@@ -8,7 +8,8 @@ A config file (examples in `data/experiments/`)::
     froude = 1.31                       # stride frequency and predictions (eq 4.2-4.4)
     seed_gait = "data/seed/trot.gait"   # seed curves (repo-relative, config-relative or absolute)
     grammar = "concatenating"           # template in grammars/ (or a path)
-    extensions = ["stance_warp"]        # grammar fragments put before it (grammars/NAME.bnf)
+    extensions = ["stance_warp"]        # grammar fragments (grammars/NAME.bnf): stance_warp,
+                                        # swing_gain (needs stance_warp), seed_gain
     seed_in_population = false          # the unmodified seed motion is one of generation 0
     kd = "my.kd"                        # spring-damper file (default: the model's own)
 

@@ -47,7 +47,7 @@ def seed_curves(path: str | Path) -> list[SeedCurve]:
 #: Extensions: grammar fragments in grammars/NAME.bnf, put before the motion grammar (their
 #: first rule wraps <prog> and becomes the start symbol) or after it (rules the motion
 #: grammar's seed curves refer to).
-EXTENSIONS = {"stance_warp": "before", "seed_gain": "after"}
+EXTENSIONS = {"swing_gain": "before", "stance_warp": "before", "seed_gain": "after"}
 
 
 def free_mask(free: Sequence[str] | None) -> list[bool] | None:
@@ -93,7 +93,13 @@ def gained_curves(curves: list[SeedCurve]) -> list[SeedCurve]:
 def grammar_text(config: OptimiseConfig, free: Sequence[str] | None = None) -> str:
     """The BNF of the config's grammar (with `free` overriding the config's own list)."""
     template_path = config.grammar_path()
-    before = [extension_path(e) for e in config.extensions if EXTENSIONS.get(e) == "before"]
+    if "swing_gain" in config.extensions and "stance_warp" not in config.extensions:
+        raise ConfigError("the swing_gain extension wraps the stance warp's rule: list "
+                          "both, extensions = [\"swing_gain\", \"stance_warp\", ...]",
+                          file=config.source)
+    # in EXTENSIONS' order: swing_gain's rule wraps stance_warp's, which wraps <prog>
+    before = [extension_path(e) for e in EXTENSIONS
+              if e in config.extensions and EXTENSIONS[e] == "before"]
     after = [extension_path(e) for e in config.extensions if EXTENSIONS.get(e) == "after"]
     for e in config.extensions:
         extension_path(e)
@@ -130,4 +136,8 @@ def seed_phenotype(config: OptimiseConfig) -> str | None:
     texts = [c if isinstance(c, str) else Sinusoids(c[0], tuple(tuple(t) for t in c[1])).text()
              for c in seed_curves(seed)]
     body = "\n".join(texts)
-    return f"WARP 0 0\n{body}" if "stance_warp" in config.extensions else body
+    if "stance_warp" in config.extensions:
+        body = f"WARP 0 0\n{body}"
+    if "swing_gain" in config.extensions:
+        body = f"SWING 1 0.85 1 0.85\n{body}"
+    return body

@@ -20,6 +20,16 @@ Extension lines (not in the thesis) may precede a curve set:
     written out as a plain expression of t (t replaced by the warp expression), so gait files
     with warped curves are ordinary gait files for every consumer (KGTS, the Rust runtime).
 
+``SWING k_fore p_fore k_hind p_hind``
+    (in force like WARP, and applied after it) the swing gain (`grammars/swing_gain.bnf`):
+    every fore (hind) limb curve c(t) becomes ``m + (c(t) - m) (1 - (1 - k) w(t))``, m its
+    mean over the cycle and ``w(t) = ((1 + cos(2 PI (t - p))) / 2)^2`` a smooth bump of
+    height 1 at phase p, 0 half a cycle away: the curve's excursion is scaled by k at p and
+    less on either side. Why: GE's trots lift their hooves highest late in the swing (a
+    second hump at 85-90 % of the cycle, results/swing-height), and the seed gains can only
+    scale a whole curve. k = 1 leaves the curve as it is; 0 < k <= MAX_SWING_GAIN. Written
+    out as a plain expression of t, as the warp is.
+
 Chapter 9's lines (thesis §9.1-9.2), before the curves:
 
 ``MORPH f1 f2 ...``
@@ -41,6 +51,8 @@ import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+import numpy as np
+
 from ..errors import MuybridgeError
 from ..motion.bones import CURVE_INFO, curve_names
 from ..motion.expr import ExpressionError, parse_expression
@@ -48,10 +60,14 @@ from ..motion.gaitfile import ExprCurve, GaitMotion, format_gait
 
 CYCLE_SEPARATOR = "T"
 WARP_KEYWORD = "WARP"
+SWING_KEYWORD = "SWING"
 MORPH_KEYWORD = "MORPH"
 KD_KEYWORD = "KD"
 MAX_LINES = 10_000  # a phenotype is a few dozen lines; anything longer is not a motion
 MAX_WARP = 0.3  # |d| below 1/PI keeps the warp monotonic (u' >= 1 - PI |d| > 0.05)
+MAX_SWING_GAIN = 2.0  # k of a SWING line in (0, MAX_SWING_GAIN]
+#: samples of a cycle at which a SWING line takes a curve's mean
+SWING_MEAN_SAMPLES = 512
 
 _T_TOKEN = re.compile(r"(?<![A-Za-z_0-9.])t(?![A-Za-z_0-9])")
 _NUMBER = re.compile(r"[+-]?(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?\Z", re.ASCII)
@@ -73,6 +89,39 @@ class Warp:
         if d == 0:
             return None
         return f"(t+{_num(d)}*(1-cos(2*PI*t))/2)"
+
+
+@dataclass(frozen=True)
+class Swing:
+    """Swing gain per limb pair (k, p of the module doc); k = 1 changes nothing."""
+
+    k_fore: float = 1.0
+    p_fore: float = 0.85
+    k_hind: float = 1.0
+    p_hind: float = 0.85
+
+    def apply(self, text: str, limb: str) -> str:
+        """The curve text (already warped) with the swing gain written out."""
+        k, p = (self.k_fore, self.p_fore) if limb == "fore" else (self.k_hind, self.p_hind)
+        if k == 1:
+            return text
+        try:
+            values = parse_expression(text, variables=("t",)).evaluate(
+                t=np.arange(SWING_MEAN_SAMPLES) / SWING_MEAN_SAMPLES)
+        except ExpressionError:
+            return text  # `motion` names the bad curve when it parses the text
+        mean = float(np.mean(values))
+        if not math.isfinite(mean):
+            return text  # a non-finite curve stays one (the fitness scores it the worst)
+        m = _num(mean)
+        bump = f"((1+cos(2*PI*(t-{_num(p)})))/2)"
+        return f"({m}+(({text})-{m})*(1-{_num(round(1 - k, 12))}*{bump}*{bump}))"
+
+
+def swing_factor(t: np.ndarray, k: float, p: float) -> np.ndarray:
+    """1 - (1 - k) w(t) of the swing gain (for tests and plots)."""
+    w = ((1 + np.cos(2 * np.pi * (np.asarray(t) - p))) / 2) ** 2
+    return 1 - (1 - k) * w
 
 
 def warp_phase(t: float, d: float) -> float:
@@ -104,10 +153,12 @@ def ascii_number(word: str, what: str) -> float:
 
 @dataclass(frozen=True)
 class Cycle:
-    """One gait cycle's curve lines as written and the warp in force for it."""
+    """One gait cycle's curve lines as written and the warp and swing gain in force for
+    it."""
 
     warp: Warp
     lines: tuple[str, ...]
+    swing: Swing = Swing()
 
 
 @dataclass(frozen=True)
@@ -135,8 +186,11 @@ class Phenotype:
             texts = []
             for name, text in zip(names, cycle.lines, strict=True):
                 limb = CURVE_INFO[name].limb
-                texts.append(warp_curve_text(text, cycle.warp.expression(limb) if limb
-                                             else None))
+                if limb is None:
+                    texts.append(text)
+                    continue
+                warped = warp_curve_text(text, cycle.warp.expression(limb))
+                texts.append(cycle.swing.apply(warped, limb))
             out.append(texts)
         return out
 
@@ -173,7 +227,7 @@ def parse_phenotype(text: str) -> Phenotype:
         lines = lines[1:]
     kd: list[str] = []
     cycles: list[Cycle] = []
-    warp, current = Warp(), []
+    warp, swing, current = Warp(), Swing(), []
     for line in lines:
         head = line.split()[0]
         if head == MORPH_KEYWORD:
@@ -181,15 +235,18 @@ def parse_phenotype(text: str) -> Phenotype:
         if head == KD_KEYWORD:
             kd.append(line)
         elif line == CYCLE_SEPARATOR:
-            cycles.append(Cycle(warp, tuple(current)))
+            cycles.append(Cycle(warp, tuple(current), swing))
             current = []
-        elif head == WARP_KEYWORD:
+        elif head in (WARP_KEYWORD, SWING_KEYWORD):
             if current:
-                raise PhenotypeError("a WARP line must come before its cycle's curves")
-            warp = _parse_warp(line)
+                raise PhenotypeError(f"a {head} line must come before its cycle's curves")
+            if head == WARP_KEYWORD:
+                warp = _parse_warp(line)
+            else:
+                swing = _parse_swing(line)
         else:
             current.append(line)
-    cycles.append(Cycle(warp, tuple(current)))
+    cycles.append(Cycle(warp, tuple(current), swing))
     return Phenotype(morph, tuple(kd), tuple(cycles))
 
 
@@ -202,6 +259,21 @@ def _parse_warp(line: str) -> Warp:
         if abs(v) > MAX_WARP:
             raise PhenotypeError(f"WARP values must lie within +-{MAX_WARP}, got {line!r}")
     return Warp(fore, hind)
+
+
+def _parse_swing(line: str) -> Swing:
+    parts = line.split()
+    if len(parts) != 5:
+        raise PhenotypeError("a SWING line needs four numbers (fore gain, fore phase, hind "
+                             f"gain, hind phase), got {line!r}")
+    kf, pf, kh, ph = (ascii_number(w, "SWING") for w in parts[1:])
+    for k in (kf, kh):
+        if not 0 < k <= MAX_SWING_GAIN:
+            raise PhenotypeError(f"SWING gains must lie in (0, {MAX_SWING_GAIN}], got {line!r}")
+    for p in (pf, ph):
+        if not 0 <= p <= 1:
+            raise PhenotypeError(f"SWING phases must lie in [0, 1], got {line!r}")
+    return Swing(kf, pf, kh, ph)
 
 
 def phenotype_motion(phenotype: str, symmetry: str = "SYM") -> list[GaitMotion]:
