@@ -1,9 +1,10 @@
 """Where the physics trot's high swing is, and what lowering it does (issue 14): markdown.
 
     .venv/bin/python tools/swing_height.py [--out results/swing-height/README.md] [--cycles 6]
+                                           [--gait data/optimised/trot-3ms.gait]
 
-The evolved 3 m/s trot (data/optimised/trot-3ms.gait, horse profile, Fr 0.75) on the default
-horse, MuJoCo:
+A 3 m/s trot (default: the evolved data/optimised/trot-3ms.gait; horse profile, Fr 0.75) on
+the default horse, MuJoCo:
 1. Per twentieth of each limb's cycle (its curves' phase): the share of steps its hoof is in
    contact and the hoof's mean height, the evolved trot beside the published one
    (data/seed/trot.gait) posed kinematically with the trunk standing (what its joint angles
@@ -62,6 +63,11 @@ def swing_scaled(curves: dict, lift: dict[str, float], k: float) -> dict:
     return out
 
 
+def _shown(path: Path) -> str:
+    path = path.resolve()
+    return str(path.relative_to(REPO_ROOT)) if path.is_relative_to(REPO_ROOT) else str(path)
+
+
 def _row(values: np.ndarray, fmt: str) -> str:
     return " | ".join(fmt % v for v in values)
 
@@ -71,13 +77,14 @@ def main() -> int:
     ap.add_argument("--out", type=Path, default=REPO_ROOT / "results" / "swing-height" /
                     "README.md")
     ap.add_argument("--cycles", type=int, default=6)
+    ap.add_argument("--gait", type=Path, default=GAIT, help="the trot to measure")
     args = ap.parse_args()
     t0 = time.perf_counter()
-    gait = load_gait(GAIT)
+    gait = load_gait(args.gait)
     config = SimConfig(gait="trot", froude=0.75, profile="horse", cycles=args.cycles, threads=1)
     lines = ["# Where the physics trot's hooves swing high, and lowering them (issue 14)", "",
              f"Made by `tools/swing_height.py` ({args.cycles} measured cycles a run, "
-             "`data/optimised/trot-3ms.gait` at 3.0 m/s under the horse profile, MuJoCo, "
+             f"`{_shown(args.gait)}` at 3.0 m/s under the horse profile, MuJoCo, "
              "default horse and spring-dampers).", ""]
     with Simulator(config=config) as sim:
         m, tr = sim.run_traced(gait)
