@@ -26,6 +26,7 @@ import numpy as np
 
 from muybridge import REPO_ROOT
 from muybridge.fitness import kinematic
+from muybridge.model import LIMBS
 from muybridge.motion.gaitfile import load_gait
 from muybridge.motion.slots import AdjustedMotion
 from muybridge.sim.control import as_curve, motion_curves
@@ -36,7 +37,6 @@ GAIT = REPO_ROOT / "data" / "optimised" / "trot-3ms.gait"
 SEED = REPO_ROOT / "data" / "seed" / "trot.gait"
 BINS = 20
 SCALES = (1.0, 0.9, 0.8, 0.75, 0.7, 0.6)
-LIMBS = ("FL", "FR", "HL", "HR")
 TRACKED = ("FL_shoulder.flex", "FL_elbow.flex", "FL_carpus.flex", "FL_fetlock.flex",
            "HL_hip.flex", "HL_stifle.flex", "HL_hock.flex", "HL_fetlock.flex")
 
@@ -104,7 +104,7 @@ def main() -> int:
         for k, limb in ((0, "FL"), (2, "HL")):
             c = [100 * contact[bins[:, k] == b, k].mean() for b in range(BINS)]
             z = [100 * hoof_z[bins[:, k] == b, k].mean() for b in range(BINS)]
-            s = seed_z[k, ::100 // BINS] - seed_z[k].min()
+            s = seed_z[k, ::seed_z.shape[1] // BINS] - seed_z[k].min()
             lines += [f"| {limb} | evolved, contact % | {_row(np.array(c), '%.0f')} |",
                       f"| {limb} | evolved, height (cm) | {_row(np.array(z), '%.0f')} |",
                       f"| {limb} | published, kinematic (cm) | {_row(100 * s, '%.0f')} |"]
