@@ -4,7 +4,8 @@
 # session (data/sessions/turns-58s.mid: full left, full right and half right at each gait; on
 # the flat and on the game's hills, godot_project/data/hills.terrain.json) in
 # the reference trace, the Godot telemetry and (the plan) the exported USD stage, the plots,
-# and side-view shots of the four gaits at touchdown and mid-stance (Xvfb). Needs
+# side-view shots of the four gaits at touchdown and mid-stance (Xvfb) and the README's tables
+# (tools/realism_tables.py). Needs
 # `make setup-godot native`.
 #   tools/realism-report.sh [OUT_DIR]        (default results/realism)
 set -euo pipefail
@@ -60,4 +61,5 @@ for g in walk:1.0 trot:2.0 canter:3.0 gallop:4.0; do
         --resolution 1280x720 --path "$here/godot_project" -s res://tests/realism_shots.gd -- \
         --out-prefix "$out/${g%%:*}" --froude "${g##*:}" 2>&1 | grep '^realism_shots:' || true
 done
+"$here/.venv/bin/python" "$here/tools/realism_tables.py" --dir "$out"  # the README's tables
 echo "realism report in $out"

@@ -10,8 +10,9 @@ signal changed(what: String)
 
 var runtime: Object = null  # KgtsRuntime, or null (no native runtime)
 var gaits: PackedStringArray = []
-var froude_range := Vector2(0.1, 4.5)  # automatic slider
-var gait_ranges := {}  # gait -> Vector2 (manual sliders)
+var froude_range := PackedFloat64Array([0.1, 4.5])  # automatic slider: [lo, hi] (doubles: the
+# MIDI rule must give the reference's Froude numbers to 1e-9, which Vector2's floats cannot)
+var gait_ranges := {}  # gait -> PackedFloat64Array [lo, hi] (manual sliders)
 var froude := 1.0  # automatic slider
 var gait_sliders := {}
 var selected := ""
@@ -29,10 +30,10 @@ func setup(rt: Object, library: Object) -> void:
 	runtime = rt
 	gaits = library.get_gait_names()
 	var s: Dictionary = library.get_settings()
-	froude_range = Vector2(s.froude_min, s.froude_max)
+	froude_range = PackedFloat64Array([s.froude_min, s.froude_max])
 	for g in gaits:
 		var sl = library.get_gait_info(g).slider
-		gait_ranges[g] = Vector2(sl[0], sl[1])
+		gait_ranges[g] = PackedFloat64Array([sl[0], sl[1]])
 	mode = rt.get_mode()
 	auto_check = rt.get_auto_check()
 	sync_from_runtime()
@@ -45,12 +46,12 @@ func sync_from_runtime() -> void:
 	froude = runtime.get_slider()
 	selected = runtime.get_selected_gait()
 	for g in gaits:
-		var r: Vector2 = gait_ranges[g]
-		gait_sliders[g] = clampf(runtime.get_gait_slider(g), r.x, r.y)  # (0 while a plan runs)
+		var r: PackedFloat64Array = gait_ranges[g]
+		gait_sliders[g] = clampf(runtime.get_gait_slider(g), r[0], r[1])  # (0 while a plan runs)
 	changed.emit("all")
 
 
-func range_of(control: String) -> Vector2:
+func range_of(control: String) -> PackedFloat64Array:
 	return froude_range if control == "froude" else gait_ranges.get(control.trim_prefix("slider_"), froude_range)
 
 
@@ -68,7 +69,7 @@ func set_slider(control: String, value: float) -> void:
 	if not enabled:
 		return
 	var r := range_of(control)
-	value = clampf(value, r.x, r.y)
+	value = clampf(value, r[0], r[1])
 	if control == "froude":
 		if value == froude:
 			return
@@ -85,10 +86,12 @@ func set_slider(control: String, value: float) -> void:
 	changed.emit(control)
 
 
-## A 7-bit slider (MIDI): value 0-127 over the control's range (the map's rule).
+## A 7-bit slider (MIDI): value 0-127 over the control's range, linear in sqrt(Fr) like the
+## keys' steps (the map's rule, optimizer/muybridge/midi/mapfile.py says why).
 func set_slider_7bit(control: String, value: int) -> void:
 	var r := range_of(control)
-	set_slider(control, r.x + (r.y - r.x) * clampi(value, 0, 127) / 127.0)
+	var s := sqrt(r[0]) + (sqrt(r[1]) - sqrt(r[0])) * clampi(value, 0, 127) / 127.0
+	set_slider(control, s * s)
 
 
 ## Move the active slider by `delta` in sqrt(Fr) (input_router.gd says why).

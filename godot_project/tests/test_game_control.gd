@@ -49,10 +49,11 @@ func test_midi_slider_moves_froude_and_the_horse_trots() -> void:
 	if not await _start({"froude": 1.0}):
 		return
 	check_eq(game.runtime.get_gait(), "walk", "start")
-	# nanoKONTROL slider 1 (CC 2) at 55: 0.1 + 55/127 * 4.4 = 2.00551 (a trot, Table 4.1)
-	Input.parse_input_event(H.cc(2, 55))
+	# nanoKONTROL slider 1 (CC 2) at 77, linear in sqrt(Fr) over 0.1-4.5:
+	# (sqrt 0.1 + (sqrt 4.5 - sqrt 0.1) * 77/127)^2 = 1.990 (a trot, Table 4.1)
+	Input.parse_input_event(H.cc(2, 77))
 	await frames(2)
-	var expected := 0.1 + 55.0 / 127.0 * 4.4
+	var expected := pow(sqrt(0.1) + (sqrt(4.5) - sqrt(0.1)) * 77.0 / 127.0, 2.0)
 	check_near(game.controls.froude, expected, 1e-9, "control surface")
 	check_near(game.runtime.get_slider(), expected, 1e-9, "runtime slider")
 	var c := await _until_change("transition")

@@ -10,10 +10,10 @@ func test_session_replay_changes_the_gait() -> void:
 	if missing != "":
 		skip(missing)
 		return
-	# 480 ticks/beat at 120 bpm: 960 ticks per second. CC 2 (automatic slider) = 55 at 0.25 s
-	# (Fr 2.0055: trot), then end of track at 6 s.
+	# 480 ticks/beat at 120 bpm: 960 ticks per second. CC 2 (automatic slider) = 77 at 0.25 s
+	# (Fr (sqrt 0.1 + (sqrt 4.5 - sqrt 0.1) * 77 / 127)^2 = 1.990: trot), then end of track at 6 s.
 	var path := "user://t_session.mid"
-	H.write_bytes(path, H.smf([[240, PackedByteArray([0xB0, 2, 55])],
+	H.write_bytes(path, H.smf([[240, PackedByteArray([0xB0, 2, 77])],
 		[5520, PackedByteArray([0xB0, 99, 0])]]))
 	var out := "user://t_session.jsonl"
 	var game := H.start_game(self, {"midi": ProjectSettings.globalize_path(path),

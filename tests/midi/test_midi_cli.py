@@ -41,8 +41,9 @@ def test_script_from_events_writes_ticks_and_values(tmp_path, capsys):
     assert mf.type == 0 and mf.ticks_per_beat == 960
     cc = [(t, m.control, m.value, m.channel) for t, m in msgs if m.type == "control_change"]
     # 120 bpm, 960 ticks/beat: 1920 ticks per second. Froude 2.0 on the automatic slider
-    # (0.1..4.5, 127 steps): (2.0 - 0.1) / 4.4 * 127 = 54.84 -> 55. Transition is CC 45 (PLAY).
-    assert cc == [(960, 2, 55, 0), (2400, 7, 99, 3), (3840, 45, 127, 0), (3936, 45, 0, 0)]
+    # (0.1..4.5, 127 steps in sqrt(Fr)): (sqrt 2 - sqrt 0.1) / (sqrt 4.5 - sqrt 0.1) * 127
+    # = 77.25 -> 77. Transition is CC 45 (PLAY).
+    assert cc == [(960, 2, 77, 0), (2400, 7, 99, 3), (3840, 45, 127, 0), (3936, 45, 0, 0)]
     assert msgs[-1][1].type == "end_of_track" and msgs[-1][0] == 4 * 1920
     events, length = read_session(out)
     assert length == pytest.approx(4.0)
@@ -78,8 +79,9 @@ def test_script_from_the_thesis_plan_replays_its_gait_sequence(tmp_path, capsys)
     assert main(["midi", "script", str(THESIS_PLAN), "--out", str(out), "--json"]) == 0
     report = json.loads(capsys.readouterr().out)
     values = [e["value"] for e in report["events"]]
-    # (Fr - 0.1) / 4.4 * 127 rounded, for Table 10.2's Froude numbers 1 2 3 4 3 2 1
-    assert values == [26, 55, 84, 113, 84, 55, 26]
+    # (sqrt Fr - sqrt 0.1) / (sqrt 4.5 - sqrt 0.1) * 127 rounded (48.11, 77.25, 99.61, 118.46),
+    # for Table 10.2's Froude numbers 1 2 3 4 3 2 1
+    assert values == [48, 77, 100, 118, 100, 77, 48]
     # Replayed through the reference KGTS as the game does (automatic mode checking the slider
     # at every cycle start), the session changes gait at the plan's flag cycles
     # (docs/kgts-runtime.md §8: 3, 8, 13, 19, 24, 29), in the plan's order.
@@ -98,15 +100,15 @@ def test_script_from_the_thesis_plan_replays_its_gait_sequence(tmp_path, capsys)
 
 def test_a_horse_profile_plan_scripts_over_the_horse_librarys_range(tmp_path, capsys):
     """Without --library, a plan that names the horse profile gets the horse library's slider
-    range (0.1-18.4): its Fr 10 gallop is knob value (10 - 0.1) / 18.3 * 127 = 69 (the
-    thesis range would clamp it to 4.5)."""
+    range (0.1-18.4): its Fr 10 gallop is slider value (sqrt 10 - sqrt 0.1) / (sqrt 18.4 -
+    sqrt 0.1) * 127 = 90.97 -> 91 (the thesis range would clamp it to 4.5)."""
     from muybridge import REPO_ROOT
 
     out = tmp_path / "horse.mid"
     plan = REPO_ROOT / "data" / "plans" / "horse_profile.toml"
     assert main(["midi", "script", str(plan), "--out", str(out), "--json"]) == 0
     values = [e["value"] for e in json.loads(capsys.readouterr().out)["events"]]
-    assert values[3] == round((10.0 - 0.1) / 18.3 * 127) == 69
+    assert values[3] == 91
 
 
 def test_bad_event_names_file_and_line(tmp_path, capsys):

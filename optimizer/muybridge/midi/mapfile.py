@@ -6,14 +6,19 @@ Controls: `froude` (automatic mode's slider), `slider_GAIT` (manual mode's gait 
 `steer` (a knob: the heading control), `select_GAIT`, `mode`, `transition` (buttons). A
 binding is `{"type": "cc"|"note", "channel": 0-15 or null (any), "number": 0-127}`; buttons
 may add `"press": "rise"|"any"`.
-A slider value v (0-127) means `lo + (hi - lo) * v / 127` over its range: the library's
-`kgts.froude_min..froude_max` for `froude`, the gait's `slider` for `slider_GAIT`. The steer
+A slider value v (0-127) means Froude `(sqrt(lo) + (sqrt(hi) - sqrt(lo)) * v / 127) ** 2` over
+its range (the library's `kgts.froude_min..froude_max` for `froude`, the gait's `slider` for
+`slider_GAIT`): linear in sqrt(Fr), so linear in speed (v = sqrt(Fr g h)), as the keys'
+steps are. Linear in Fr, the `horse` profile's range (0.1-18.4) left its whole walk
+(Fr 0.1-0.35) under 2 slider steps of up to 0.6 m/s each; now every step is the same 0.11 m/s
+(0.05 m/s under `thesis`), 9 of them across the walk. The steer
 knob's value v means steer (64 - v) / 63 clamped to [-1, 1]: centred (64) straight on, turned
 left (0) a full left turn, right (127) a full right turn (kgts/path.py).
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -104,13 +109,14 @@ def read_map(path: str | Path = DEFAULT_MAP) -> MidiMap:
 
 
 def slider_value(froude: float, lo: float, hi: float) -> int:
-    """The 7-bit slider value nearest to `froude` on a slider over [lo, hi]."""
-    return max(0, min(127, round((froude - lo) / (hi - lo) * 127)))
+    """The 7-bit slider value nearest to `froude` on a slider over [lo, hi] (in sqrt(Fr))."""
+    r = (math.sqrt(max(froude, 0.0)) - math.sqrt(lo)) / (math.sqrt(hi) - math.sqrt(lo))
+    return max(0, min(127, round(r * 127)))
 
 
 def slider_froude(value: int, lo: float, hi: float) -> float:
-    """The Froude number a slider value means (the game's rule)."""
-    return lo + (hi - lo) * value / 127
+    """The Froude number a slider value means (the game's rule, module doc)."""
+    return (math.sqrt(lo) + (math.sqrt(hi) - math.sqrt(lo)) * value / 127) ** 2
 
 
 def knob_steer(value: int) -> float:
