@@ -10,7 +10,7 @@ extends RefCounted
 const VERSION := 1
 const GAITS: PackedStringArray = ["walk", "trot", "canter", "gallop"]
 const LIMBS: PackedStringArray = ["FL", "FR", "HL", "HR"]
-const BALANCE_MODES: PackedStringArray = ["torques", "off"]
+const BALANCE_MODES: PackedStringArray = ["torques", "placement", "off"]
 const MAX_ID := 9007199254740991.0  # 2^53 - 1: the largest integer a JSON double holds exactly
 
 ## Client message type -> {field: [kind, required, ...limits]}. Kinds: "string" (max length),

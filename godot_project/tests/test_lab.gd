@@ -52,7 +52,7 @@ func test_builders_make_valid_messages_and_the_validator_says_why() -> void:
 		LabProtocol.set_curve("radius", range(20)), LabProtocol.set_kd("FL_elbow.flex", 210.0),
 		LabProtocol.set_kd("FL_elbow.flex", -1.0, 15.0), LabProtocol.set_gait("gallop"),
 		LabProtocol.set_offsets([0.0, 0.5, 0.5, 0.0]), LabProtocol.set_froude(2.0),
-		LabProtocol.set_balance("off"), LabProtocol.set_physics(0.001), LabProtocol.set_physics(0.0, 0.8),
+		LabProtocol.set_balance("off"), LabProtocol.set_balance("placement"), LabProtocol.set_physics(0.001), LabProtocol.set_physics(0.0, 0.8),
 		LabProtocol.lock("FL", true), LabProtocol.turn(30.0), LabProtocol.message("reset"),
 		LabProtocol.pause(true), LabProtocol.message("get_state"), LabProtocol.message("score"),
 		LabProtocol.save("test-lab"), LabProtocol.load_motion("test-lab")]

@@ -127,6 +127,68 @@ def test_turn_by_thirty_degrees(lab: LivePhysics) -> None:
     lab.turn(-30)
 
 
+def test_placement_turns_by_abducting_the_stance_limbs(lab: LivePhysics) -> None:
+    """Balance `placement` (§7.2.2): no yaw torque, so the heading follows the request only
+    through the limbs: the right fore and left hind abduct in their stance for a left turn."""
+    lab.set_balance("placement")
+    try:
+        lab.reset()
+        run_cycles(lab, 3)
+        start = lab.frame()["heading"]
+        assert abs(start) < 5
+        lab.turn(30)
+        pushed = np.zeros(4)
+        frames = []
+        for _ in range(6):
+            for f in run_cycles(lab, 1):
+                frames.append(f)
+                pushed = np.maximum(pushed, [lab.data.qpos[a] for a in lab._abd_qpos])
+        assert not any(f["fallen"] or f["invalid"] for f in frames)
+        assert abs(frames[-1]["heading"] - start - 30) < 10
+        fl, fr, hl, hr = np.degrees(pushed)
+        assert fr > 5 and hl > 5 and fr > fl and hl > hr  # the left turn's pushing limbs
+    finally:
+        lab.set_balance("torques")
+
+
+def test_placement_steps_under_a_trunk_that_tips(lab: LivePhysics) -> None:
+    """A trunk rolled to the right (left side up) puts the swinging right limbs out and the
+    left limbs in: the foot-placement rule, its gains `PLACE_GAINS` (by hand: 0.3 rad per rad
+    of roll)."""
+    lab.set_balance("placement")
+    try:
+        lab.reset()
+        run_cycles(lab, 2)
+        d = lab.data
+        roll = lab._tilt_qpos[1]
+        d.qpos[roll], d.qvel[:] = math.radians(4.0), 0.0
+        lab.clock.heading = lab.clock.heading_target = float(d.qpos[lab._yaw_qpos])
+        duty, lab._duty = lab._duty, (0.0, 0.0)  # every limb in its swing
+        out = np.degrees(lab._abduction_targets(True))
+        lab._duty = duty
+        assert out == pytest.approx([-1.2, 1.2, -1.2, 1.2], abs=1e-9)
+    finally:
+        lab.set_balance("torques")
+
+
+def test_abduction_is_welded_but_for_placement(lab: LivePhysics) -> None:
+    """The Lab's model has an abduction hinge per limb; under `torques` its lock holds it at 0
+    (as `simulate`'s welded model has it), and the batch controls of such a model keep it
+    locked and at target 0."""
+    lab.reset()
+    run_cycles(lab, 2)
+    assert max(abs(math.degrees(lab.data.qpos[a])) for a in lab._abd_qpos) < 1.0
+    assert lab.data.eq_active[lab.n_free:].all()
+    h = lab.horse
+    assert h.abduction_joints == ("FL_shoulder_abd", "FR_shoulder_abd", "HL_hip_abd",
+                                  "HR_hip_abd")
+    plan = GaitPlan.for_froude(lab.skeleton, "trot", 0.75, cycles=1)
+    controls, _ = control_arrays(h, plan, [lab.gait_motion()])
+    assert controls.shape[-1] == lab.model.nu + lab.model.neq
+    assert (controls[0, :, lab.model.nu + h.n_free:] == 1).all()
+    assert (controls[0, :, 2 * h.n_free + h.n_balance:h.n_actuators] == 0).all()
+
+
 def test_bad_edits_name_the_problem_and_change_nothing(lab: LivePhysics) -> None:
     state = json.dumps(lab.state(), sort_keys=True)
     for call, text in [
@@ -147,7 +209,7 @@ def test_bad_edits_name_the_problem_and_change_nothing(lab: LivePhysics) -> None
             call()
     assert json.dumps(lab.state(), sort_keys=True) == state
     lab.set_balance("off")
-    with pytest.raises(LabError, match="set balance to torques"):
+    with pytest.raises(LabError, match="set balance to torques .* or placement"):
         lab.turn(30)
     lab.set_balance("torques")
     assert json.dumps(lab.state(), sort_keys=True) == state

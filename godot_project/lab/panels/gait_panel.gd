@@ -33,7 +33,8 @@ func _ready() -> void:
 	gait = UI.option(LabProtocol.GAITS)
 	gait.item_selected.connect(func(i: int) -> void: request.emit(LabProtocol.set_gait(gait.get_item_text(i))))
 	balance = UI.option(LabProtocol.BALANCE_MODES)
-	balance.tooltip_text = "the corrective trunk torques of §7.2.2, or none"
+	balance.tooltip_text = ("§7.2.2 balance: corrective trunk torques; placement (swinging limbs abduct to land under a\n"
+		+ "tipping trunk, turns by abducting the stance limbs, pitch and roll torques kept); or none")
 	balance.item_selected.connect(func(i: int) -> void: request.emit(LabProtocol.set_balance(balance.get_item_text(i))))
 	UI.row(self, "Gait", [gait, UI.label("balance"), balance])
 	froude = HSlider.new()

@@ -10,8 +10,26 @@ live tool needs:
   slope), where the batch differentiates its precomputed target sequence; the two agree to the
   tabulation's resolution, and scoring always re-runs the batch path (`score_config`);
 - a heading set-point: the yaw servo of the §7.2.2 balance system holds `heading` instead of 0,
-  and a turn request moves it toward its target at TURN_RATE. (The thesis turns by abducting
-  the stance limb; the physics model's abduction axes are welded, see `sim.mjcf`.)
+  and a turn request moves it toward its target at TURN_RATE;
+- each limb's first abduction axis is a hinge (`PhysicsSettings.abduction`, +-ABD_LIMIT), held
+  at 0 by a spring-damper of its joint's flexion coefficients, for the thesis's other balance
+  technique and its turning technique (§7.2.2), balance mode `placement`:
+  - foot placement: a swinging limb abducts (right limbs) or adducts (left limbs) by
+    PLACE_GAINS x (roll, roll rate, sideways velocity), so it lands under a trunk that tips or
+    drifts to the side (Raibert's stepping rule, in the lateral plane); a limb in stance keeps
+    the abduction it landed with. The pitch and roll torques stay, the yaw torque is off (the
+    thesis: "a combination of balancing techniques including foot placement and minor
+    correcting forces"). Measured on the Fr 0.75 trot over 10 s (results/lab/README.md): the
+    balance torques' share of the joint torque 15-18 % against 18-21 % under `torques`, every
+    run upright (`tools/lab_balance.py`); with the roll torque cut to a quarter, placement at
+    twice these gains keeps the trunk within 9.3 degrees of roll on a straight line, where
+    without it the horse rolls over in 2.4 s, but a turn then tips it over: so the roll torque
+    stays whole.
+  - turning: the stance limbs that push the body round (the right fore and left hind for a
+    left turn) abduct away from the midline by TURN_GAIN x the heading error, and return
+    toward it in their swing, so the horse turns by its hooves, with no yaw torque.
+  The batch `simulate` welds the abduction axes as the model file says; in the other modes the
+  Lab locks them at 0 with an equality, as it locks a joint at stance.
 
 Motion is held as the MDDE holds it (§7.2.2, App. B.3.1): N data points per bone curve at
 phases i/N, read through their periodic cubic B-spline (`motion.discrete`). A gait file in
@@ -54,9 +72,13 @@ LOCK_TIME = 0.25  # s at stance after a reset, as `simulate` (SimConfig.lock_tim
 RAMP_CYCLES = 1.0  # the motion ramps in over one cycle, as `simulate`
 FRAME_RATE = 60.0  # frames per second of simulation time
 TURN_RATE = math.radians(30.0)  # rad/s the heading set-point moves at
+ABD_LIMIT = math.radians(30.0)  # the abduction hinges' range either way (kgts.planting's too)
+#: foot placement: rad of abduction per (rad of roll, rad/s of roll rate, m/s sideways)
+PLACE_GAINS = (0.3, 0.03, 0.05)
+TURN_GAIN = 1.0  # rad of stance abduction per rad of heading error (placement mode)
 DEFAULT_POINTS = 20  # data points per curve (the MDDE's, App. B.3.1)
 
-BALANCE_MODES = ("torques", "off")
+BALANCE_MODES = ("torques", "placement", "off")
 VALIDITY = ValidityLimits()  # what `simulate` calls invalid motion, checked live per frame
 
 
@@ -118,7 +140,7 @@ class LivePhysics:
                                     profile=profile)
         # the model is built once, with the balance servo on every axis; the Lab switches it
         # off by zeroing its gains, and edits spring-dampers in the compiled model
-        self.horse = build_mjcf(sk, self.kd, PhysicsSettings())
+        self.horse = build_mjcf(sk, self.kd, PhysicsSettings(abduction=ABD_LIMIT))
         self.model = mujoco.MjModel.from_xml_string(self.horse.xml)
         self.data = mujoco.MjData(self.model)
         h, m = self.horse, self.model
@@ -129,6 +151,10 @@ class LivePhysics:
         self._balance_gains = {a: (m.actuator_gainprm[i, 0], m.actuator_biasprm[i, 1],
                                    m.actuator_biasprm[i, 2])
                                for a, i in self._balance.items()}
+        self._abd_kp = [m.actuator(f"kp_{jn}").id for jn in h.abduction_joints]
+        self._abd_kv = [m.actuator(f"kv_{jn}").id for jn in h.abduction_joints]
+        self._abd_qpos = [m.jnt_qposadr[m.joint(jn).id] for jn in h.abduction_joints]
+        self._roll_dof = m.jnt_dofadr[m.joint("root_roll").id]
         self._body_ids = [m.body(b.name).id for b in sk.bones]
         self._sole = [m.site(f"{limb}_sole").id for limb in LIMBS]
         self._yaw_qpos = m.jnt_qposadr[m.joint("root_yaw").id]
@@ -268,8 +294,11 @@ class LivePhysics:
             raise LabError(f"balance mode {mode!r}", hint=f"one of {', '.join(BALANCE_MODES)}")
         self.settings = replace(self.settings, balance=mode)
         m = self.model
+        # placement keeps the pitch and roll torques, not the yaw's (module doc)
+        on = {"torques": set(self._balance), "placement": {"root_pitch", "root_roll"},
+              "off": set()}[mode]
         for axis, i in self._balance.items():
-            kp, bias1, bias2 = self._balance_gains[axis] if mode == "torques" else (0, 0, 0)
+            kp, bias1, bias2 = self._balance_gains[axis] if axis in on else (0, 0, 0)
             m.actuator_gainprm[i, 0], m.actuator_biasprm[i, 1] = kp, bias1
             m.actuator_biasprm[i, 2] = bias2
 
@@ -297,11 +326,12 @@ class LivePhysics:
         d = _finite(degrees, "degrees")
         if not -180 <= d <= 180:
             raise LabError("turn by -180..180 degrees")
-        if "root_yaw" not in self._balance:
+        mode = self.settings.balance
+        if mode == "torques" and "root_yaw" not in self._balance:
             raise LabError("this model's balance system does not hold a heading")
-        if self.settings.balance != "torques":
-            raise LabError("turning moves the balance system's heading: set balance to "
-                           "torques first")
+        if mode == "off":
+            raise LabError("turning needs a balance system: set balance to torques (the yaw "
+                           "servo turns) or placement (the stance limbs abduct)")
         self.clock.heading_target += math.radians(d)
 
     def reset(self) -> None:
@@ -309,6 +339,8 @@ class LivePhysics:
         self._mj.mj_resetData(self.model, self.data)
         self._mj.mj_forward(self.model, self.data)
         self.clock = _Clock()
+        self._abd_landed = np.zeros(4)  # abduction each limb touched down with (placement)
+        self._abd_stance = np.zeros(4, dtype=bool)
         self.invalid: str | None = None  # the first validity limit crossed since the reset
 
     def pause(self, paused: bool) -> None:
@@ -345,12 +377,45 @@ class LivePhysics:
         if "root_yaw" in self._balance:
             d.ctrl[self._balance["root_yaw"]] = c.heading
         locked = np.array([not released or dof in self.locks for dof in self.horse.free_dofs])
-        d.eq_active[:] = locked
+        d.eq_active[:n] = locked
+        # the abduction hinges are welded (as `simulate` has them) but for foot placement
+        d.eq_active[n:] = self.settings.balance != "placement"
         # a locked joint's spring-damper aims at the stance too: a soft equality alone gives
         # way to a stiff spring pulling at the curve
         d.ctrl[:n][locked] = 0.0
         d.ctrl[n:2 * n][locked] = 0.0
+        d.ctrl[self._abd_kp] = self._abduction_targets(released)
         self._mj.mj_step(m, d)
+
+    def _abduction_targets(self, released: bool) -> np.ndarray:
+        """Each limb's abduction target (rad, FL FR HL HR; + away from the midline): 0 but
+        in balance mode `placement` (module doc: foot placement and turning)."""
+        if self.settings.balance != "placement" or not released:
+            self._abd_stance[:] = False
+            return np.zeros(4)
+        d, c = self.data, self.clock
+        yaw = float(d.qpos[self._yaw_qpos])
+        roll = float(d.qpos[self._tilt_qpos[1]])
+        vx, vy = float(d.qvel[0]), float(d.qvel[1])
+        rightward = math.sin(yaw) * vx - math.cos(yaw) * vy
+        k_roll, k_rate, k_side = PLACE_GAINS
+        place = k_roll * roll + k_rate * float(d.qvel[self._roll_dof]) + k_side * rightward
+        error = c.heading - yaw  # the set-point moving toward the target at TURN_RATE
+        out = np.zeros(4)
+        for i, limb in enumerate(LIMBS):
+            duty = self._duty[0] if limb[0] == "F" else self._duty[1]
+            stance = (c.phase - self.settings.offsets[i]) % 1.0 < duty
+            side = 1.0 if limb[1] == "R" else -1.0  # the right limbs abduct to the right
+            if stance and not self._abd_stance[i]:
+                self._abd_landed[i] = side * place  # it landed where its swing put it
+            self._abd_stance[i] = stance
+            if not stance:
+                out[i] = side * place
+                continue
+            # a left turn (error > 0) pushes with the right fore and the left hind
+            pushes = (limb in ("FR", "HL")) == (error > 0)
+            out[i] = self._abd_landed[i] + (TURN_GAIN * abs(error) if pushes else 0.0)
+        return np.clip(out, -ABD_LIMIT, ABD_LIMIT)
 
     def frame(self) -> dict:
         """The `frame` message of the present state."""
@@ -441,7 +506,9 @@ class LivePhysics:
         raise LabError(f"lock target {target!r}", hint="FL, FR, HL, HR, neck, all or a DOF")
 
     def _refresh_frequency(self) -> None:
-        self.stride_frequency = self.prediction().stride_frequency
+        pred = self.prediction()
+        self.stride_frequency = pred.stride_frequency
+        self._duty = (pred.duty_factor_fore, pred.duty_factor_hind)  # placement's stance
 
     def _rebuild_table(self) -> None:
         """Target offsets (rad) of every free DOF at CURVE_SAMPLES phases of its own limb's

@@ -295,14 +295,17 @@ def _safe(curve: Curve) -> Curve:
 
 def control_arrays(horse: HorseMjcf, plan: GaitPlan,
                    gaits: Sequence[Gait]) -> tuple[np.ndarray, np.ndarray]:
-    """Per-step controls (n_gaits, n_steps, nu + n_free) in mjSTATE_CTRL | mjSTATE_EQ_ACTIVE
-    order: [position targets | velocity targets | balance (0 = upright) | locks active], and
-    which gaits had a non-finite target somewhere (their rows are zeroed; the caller marks them
-    invalid rather than feeding NaN to the physics)."""
+    """Per-step controls (n_gaits, n_steps, nu + neq) in mjSTATE_CTRL | mjSTATE_EQ_ACTIVE
+    order: [position targets | velocity targets | balance (0 = upright) | abduction targets
+    and rates (0) | locks active, the free DOFs' then any abduction hinges' (always: welded)],
+    and which gaits had a non-finite target somewhere (their rows are zeroed; the caller marks
+    them invalid rather than feeding NaN to the physics)."""
     t = plan.times()
     n = horse.n_free
-    out = np.zeros((len(gaits), len(t), horse.n_actuators + n))
-    out[:, :, horse.n_actuators:] = plan.locked(t)[None, :, None]
+    nu = horse.n_actuators
+    out = np.zeros((len(gaits), len(t), nu + n + len(horse.abduction_joints)))
+    out[:, :, nu:nu + n] = plan.locked(t)[None, :, None]
+    out[:, :, nu + n:] = 1.0
     bad = np.zeros(len(gaits), dtype=bool)
     for i, gait in enumerate(gaits):
         try:

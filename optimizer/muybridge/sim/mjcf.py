@@ -25,6 +25,13 @@ Construction:
   ("minor corrective forces") is a weak, torque-limited position servo on pitch and roll (and,
   optionally, yaw: the thesis walks in a straight line) toward upright; its torque is a
   separate sensor so the fitness can report it apart from the joint energy.
+- Abduction (optional, `PhysicsSettings.abduction` > 0; the Motion Lab's foot placement and
+  turning, §7.2.2): each limb's first abduction axis, which the model file locks (the
+  shoulder's for a forelimb, the hip's for a hind limb), gets a hinge within +-that limit and
+  a spring-damper of its joint's flexion coefficients (actuators after the balance ones, target
+  0 unless a controller moves it) and a lock (an equality after the free DOFs' locks) that
+  welds it again while active. Off by default: `simulate`, GE and every result have
+  welded abduction, as the model file says.
 - Contacts: every bone collides with the ground (the plane z = 0, or a terrain heightfield
   instead, which then is the whole ground); bones do not collide
   with each other (the B.1.4 gaps exist to keep neighbouring capsules apart; interference
@@ -88,6 +95,7 @@ class PhysicsSettings:
     armature: float = 0.1  # kg*m^2 on every limb / neck joint (numerical reflected inertia)
     contact: ContactSettings = field(default_factory=ContactSettings)
     balance: BalanceSettings = field(default_factory=BalanceSettings)
+    abduction: float = 0.0  # rad: > 0 frees each limb's first abduction axis within +-this
 
 
 @dataclass
@@ -114,6 +122,9 @@ class HorseMjcf:
     balance_axes: tuple[str, ...]
     balance_absolute: tuple[float, float, float]  # k (N*m/rad), c (N*m*s/rad), T_max (N*m)
     body_names: list[str] = field(default_factory=list)
+    #: MJCF hinge names of the freed abduction axes, in LIMBS order (empty: welded); their
+    #: position and velocity actuators follow the balance actuators, in that order
+    abduction_joints: tuple[str, ...] = ()
 
     @property
     def n_free(self) -> int:
@@ -121,7 +132,7 @@ class HorseMjcf:
 
     @property
     def n_actuators(self) -> int:
-        return 2 * self.n_free + self.n_balance
+        return 2 * self.n_free + self.n_balance + 2 * len(self.abduction_joints)
 
 
 def joint_name(dof_name: str) -> str:
@@ -149,6 +160,7 @@ def build_mjcf(
     missing = [n for n in free if n not in kd]
     if missing:
         raise ValueError(f"no spring-damper coefficients for {missing}")
+    abduction = _abduction_dofs(skeleton) if s.abduction > 0 else {}
     mgh = skeleton.total_mass * GRAVITY * skeleton.hip_height
     bal = s.balance
     balance_axes = (("root_yaw",) if bal.heading else ()) + ("root_pitch", "root_roll")
@@ -212,6 +224,10 @@ def build_mjcf(
             w(f'{pad}<body name="{b.name}" pos="{ax:.9g} {ay:.9g} {az:.9g}"'
               f' quat="{qw:.12g} 0 {qy:.12g} 0">')
             for d in j.dofs:
+                if d.locked and abduction.get(j.name) is d:
+                    w(f'{pad}  <joint name="{joint_name(f"{j.name}.abd")}" type="hinge"'
+                      f' axis="{j.lateral_sign:g} 0 0"'
+                      f' range="{-s.abduction:.9g} {s.abduction:.9g}"/>')
                 if d.locked:
                     continue
                 axis = "0 -1 0" if d.kind == "flex" else f"{j.lateral_sign:g} 0 0"
@@ -247,6 +263,9 @@ def build_mjcf(
     w('  <equality>')
     for jn in jnames:
         w(f'    <joint name="lock_{jn}" joint1="{jn}" polycoef="0 0 0 0 0"/>')
+    abd_joints = tuple(joint_name(f"{name}.abd") for name in abduction)
+    for jn in abd_joints:  # after the free DOFs' locks, so their eq_active columns keep place
+        w(f'    <joint name="lock_{jn}" joint1="{jn}" polycoef="0 0 0 0 0"/>')
     w('  </equality>')
     w('  <actuator>')
     for n, jn in zip(free, jnames):
@@ -256,6 +275,11 @@ def build_mjcf(
     for axis in balance_axes:
         w(f'    <position name="balance_{axis[5:]}" joint="{axis}" kp="{bal_abs[0]:.9g}"'
           f' kv="{bal_abs[1]:.9g}" forcerange="{-bal_abs[2]:.9g} {bal_abs[2]:.9g}"/>')
+    abd_kd = [kd[f"{name}.flex"] for name in abduction]
+    for jn, (k, _) in zip(abd_joints, abd_kd):
+        w(f'    <position name="kp_{jn}" joint="{jn}" kp="{k:.9g}"/>')
+    for jn, (_, b) in zip(abd_joints, abd_kd):
+        w(f'    <velocity name="kv_{jn}" joint="{jn}" kv="{b:.9g}"/>')
     w('  </actuator>')
 
     slices: dict[str, slice] = {}
@@ -291,8 +315,26 @@ def build_mjcf(
         dof_index=np.array([index[n] for n in free], dtype=int), kd={n: kd[n] for n in free},
         sensors=SensorLayout(slices, cursor), n_balance=len(balance_axes),
         balance_axes=balance_axes, balance_absolute=bal_abs,
-        body_names=[b.name for b in skeleton.bones],
+        body_names=[b.name for b in skeleton.bones], abduction_joints=abd_joints,
     )
+
+
+def _abduction_dofs(skeleton: Skeleton) -> dict[str, object]:
+    """Joint name -> its locked abduction DOF, for each limb's first joint that has an
+    abduction axis (the axis the kinematic runtime turns with, `kgts.planting.limb_chains`),
+    in LIMBS order."""
+    out: dict[str, object] = {}
+    for limb in LIMBS:
+        for b in skeleton.bones:
+            if b.limb != limb:
+                continue
+            j = skeleton.joint_of(b.name)
+            abd = [d for d in j.dofs if d.kind == "abd"]
+            if abd:
+                if abd[0].locked:
+                    out[j.name] = abd[0]
+                break
+    return out
 
 
 def _v(v: tuple[float, ...] | np.ndarray) -> str:
