@@ -9,9 +9,12 @@
 ##                       and side view), the CMA score with the tick of the score before the edit
 ##   DIR/evolve.png      evolve from here: the evolved horse (translucent blue) beside the
 ##                       hand-made one, the Evolve panel with the progress and the result
+##   DIR/turn.png        balance `placement` (§7.2.2), front view 2 s into a 30° left turn
+##                       made by the hooves (3 s after a reset): the right fore and left hind
+##                       abducted in stance
 ##   xvfb-run -a -s "-screen 0 1280x720x24" godot4 --rendering-driver opengl3 \
 ##       --resolution 1280x720 --path godot_project -s res://lab/lab_shots.gd -- --out DIR \
-##       [--seconds 5] [--seed-trot] [--shots mdde,cma,evolve]
+##       [--seconds 5] [--seed-trot] [--shots mdde,cma,evolve,turn]
 ## The motion is the evolved Fr 0.75 trot (data/optimised/trot-fr075.gait), which stays up;
 ## --seed-trot: the Lab's default, the seed trot, which falls.
 ## --shots: which of them (mdde covers mdde.png and mdde-drag.png; default all).
@@ -19,6 +22,7 @@
 extends SceneTree
 
 const ImageStats := preload("res://tests/support/image_stats.gd")
+const LabProtocol := preload("res://lab/lab_protocol.gd")
 const LAB := "res://scenes/lab.tscn"
 const DRAG_POINT := 14
 
@@ -59,7 +63,7 @@ func _run() -> void:
 		await _shot(lab, out.path_join("mdde-error.png"))
 		_finish(lab, 1)
 		return
-	var shots := _option(args, "--shots", "mdde,cma,evolve").split(",")
+	var shots := _option(args, "--shots", "mdde,cma,evolve,turn").split(",")
 	var ok := true
 	if "mdde" in shots:
 		ok = await _mdde(lab, out, float(_option(args, "--seconds", "5")), t0) and ok
@@ -67,6 +71,8 @@ func _run() -> void:
 		ok = await _cma(lab, out) and ok
 	if "evolve" in shots:
 		ok = await _evolve(lab, out) and ok
+	if "turn" in shots:
+		ok = await _turn(lab, out) and ok
 	_finish(lab, 0 if ok else 1)
 
 
@@ -183,6 +189,35 @@ func _evolve(lab: Node, out: String) -> bool:
 	lab.camera.distance = 5.6
 	lab.camera.snap()
 	return await _shot(lab, out.path_join("evolve.png"))
+
+
+## Balance `placement` through the Gait panel's switch, Reset, 3 s of trot, then Turn left
+## (30°), shot from the front 2 s later.
+func _turn(lab: Node, out: String) -> bool:
+	if lab.cma_mode:
+		lab.select_mode("MDDE")
+	var panel: Control = lab.gait_panel
+	var i := Array(LabProtocol.BALANCE_MODES).find("placement")
+	panel.balance.select(i)
+	panel.balance.item_selected.emit(i)
+	# from standing: three seconds of trot (the pytest turns after three cycles), then the turn
+	panel.reset.pressed.emit()
+	var t0 := Time.get_ticks_msec()
+	while lab.history.now() > 1.0 and Time.get_ticks_msec() - t0 < 10000:  # the reset arrives
+		await process_frame
+	while lab.history.now() < 3.0 and Time.get_ticks_msec() - t0 < 20000:
+		await process_frame
+	panel.turn_by.value = 30.0
+	panel.request.emit(LabProtocol.turn(panel.turn_by.value))
+	var t1: float = lab.history.now()
+	while lab.history.now() < t1 + 2.0 and Time.get_ticks_msec() - t0 < 30000:
+		await process_frame
+	if str(lab.state.get("balance", "")) != "placement":
+		printerr("lab_shots.gd: balance is %s, not placement" % lab.state.get("balance"))
+		return false
+	lab.camera.set_view(1)
+	lab.camera.snap()
+	return await _shot(lab, out.path_join("turn.png"))
 
 
 func _finish(lab: Node, code: int) -> void:
