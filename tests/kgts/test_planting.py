@@ -220,6 +220,28 @@ def test_the_reach_guard_bounds_every_planted_limb(played, skeleton):
     assert (guarded.root[:, 2, 3] < free - 0.01).any()
 
 
+def test_a_swinging_hoof_clears_the_arc(played, skeleton):
+    """Part 4's floor: in swing the lowest sole point stays above arc * sin(pi u) (u: the
+    swing's progress from lift-off to touchdown), so the trot seed's hind hooves, which barely
+    lift, swing in an arc rather than along the flat 3 cm floor (results/realism/README.md)."""
+    kgts, planter, times, planted = played
+    arc = planter.settings.arc
+    assert arc == pytest.approx(0.08)
+    frames = kgts.sample(times)
+    heights = [r["hoof_heights"] for r in planted_records(frames, planted, skeleton)]
+    cycles = kgts.limb_cycles(frames.sigma)
+    for limb in LIMBS:
+        c = cycles[limb]
+        u = (frames.sigma - c["lift"]) / (c["end"] - c["lift"])
+        swing = (u > 0) & (u < 1)
+        h = np.array([x[limb] for x in heights])
+        floor = arc * np.sin(np.pi * np.clip(u, 0, 1))
+        assert swing.sum() > 100
+        assert (h[swing] >= floor[swing] - 2e-3).all(), limb  # the solve's tolerance
+        mid = swing & (np.abs(u - 0.5) < 0.1)
+        assert (h[mid] >= 0.9 * arc - 2e-3).all(), limb
+
+
 def test_flight_is_ballistic_between_the_last_lift_off_and_the_next_touchdown(played):
     kgts, planter, times, _ = played
     g = kgts.data.gravity

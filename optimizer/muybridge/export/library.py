@@ -386,7 +386,8 @@ def library_from_json(doc: Any, *, file: str | Path | None = None) -> KgtsData:
                             stages_per_cycle=float(s["stages_per_cycle"]),
                             transition_samples=int(s["transition_samples"]),
                             froude_min=float(s["froude_min"]), froude_max=float(s["froude_max"]),
-                            planting=PlantSettings(**s["planting"]),
+                            # `arc` is optional (added later): without it, the flat floor alone
+                            planting=PlantSettings(**{"arc": 0.0, **s["planting"]}),
                             # optional in version 2 (added with steering): the defaults
                             steering=SteerSettings(**s.get("steering", {})))
     return KgtsData(gaits=gaits, hip_height=float(doc["hip_height"]),

@@ -51,7 +51,9 @@ Per limb, its current cycle (a gait cycle or its transition cycle) runs from `st
    sole's lowest point stays above a floor: `clearance` times ease-outs (x (2 - x)) over
    `lift` stages after lift-off and before touchdown, so a lifted hoof leaves the ground at
    once (a dragging toe is the kinematic motion data going below it) and lands with a
-   downward speed.
+   downward speed; and above `arc` times sin(pi u), u the swing's progress from lift-off to
+   touchdown, so a hoof whose motion data barely lifts it (the trot seed's hind hooves)
+   swings in an arc instead of riding the flat floor.
 5. Flight. While no limb is in stance (stage past every limb's lift), the trunk rises and
    falls ballistically on top of part 1: g/2 (t - t_a)(t_b - t), from the last lift-off t_a
    to the next touchdown t_b (`Kgts.time_of`; g the library's gravity).
@@ -111,12 +113,15 @@ class PlantSettings:
     #: the ground after lift-off and comes back before touchdown (part 4)
     clearance: float = 0.03
     lift: float = 3.0
+    #: the peak (m) of a half-sine floor over the whole swing, lift-off to touchdown (part 4);
+    #: a library without it reads as 0 (the flat floor alone, as before)
+    arc: float = 0.08
 
     def to_dict(self) -> dict[str, float | int | bool]:
         return {"enabled": self.enabled, "release": self.release, "descent": self.descent,
                 "iterations": self.iterations, "damping": self.damping,
                 "angle_scale": self.angle_scale, "reach": self.reach,
-                "clearance": self.clearance, "lift": self.lift}
+                "clearance": self.clearance, "lift": self.lift, "arc": self.arc}
 
 
 class FlatGround:
@@ -754,8 +759,11 @@ class Planter:
         aim = slope + (a_kin + pitch - slope) * s_lo * (1.0 - s_td)
         # the sole's lowest corner stays on or above the ground (reach_limb raises the
         # target by what it lacks: `need` is the floor's height above the target centre)
-        floor = st.clearance * ease_out((sigma - c["lift"]) / st.lift) * ease_out(
-            (c["end"] - sigma) / st.lift)  # 0 in stance
+        # (the larger of the flat floor and the swing's half-sine arc; both 0 in stance)
+        flat = st.clearance * ease_out((sigma - c["lift"]) / st.lift) * ease_out(
+            (c["end"] - sigma) / st.lift)
+        u = np.clip((sigma - c["lift"]) / np.maximum(c["end"] - c["lift"], 1e-9), 0.0, 1.0)
+        floor = np.maximum(flat, st.arc * np.sin(np.pi * u))
         need = g + floor - tz
         # the target on the path, in the trunk's frame (its x-z plane: the limb's sagittal
         # plane; off it, the limb abducts)

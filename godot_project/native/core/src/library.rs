@@ -231,6 +231,9 @@ pub struct PlantSettings {
     /// the lowest sole point's floor in swing (m), and the stages it rises and falls over
     pub clearance: f64,
     pub lift: f64,
+    /// the peak (m) of a half-sine floor over the whole swing (optional: a library written
+    /// before it reads as 0, the flat floor alone)
+    pub arc: f64,
 }
 
 impl PlantSettings {
@@ -247,7 +250,7 @@ impl PlantSettings {
                 "clearance",
                 "lift",
             ],
-            &[],
+            &["arc"],
         )?;
         let release = node.at("release")?.number_above(0.0)?;
         let descent = node.at("descent")?.number_above(0.0)?;
@@ -272,10 +275,21 @@ impl PlantSettings {
         if !(0.0..=0.5).contains(&clearance) {
             return Err(clearance_node.error(format!("{clearance} must be in [0, 0.5] m")));
         }
+        let arc = match node.get("arc") {
+            None => 0.0,
+            Some(n) => {
+                let v = n.number()?;
+                if !(0.0..=0.5).contains(&v) {
+                    return Err(n.error(format!("{v} must be in [0, 0.5] m")));
+                }
+                v
+            }
+        };
         Ok(PlantSettings {
             reach,
             clearance,
             lift,
+            arc,
             enabled: node.at("enabled")?.boolean()?,
             release,
             descent,
@@ -290,7 +304,7 @@ impl PlantSettings {
             "enabled": self.enabled, "release": self.release, "descent": self.descent,
             "iterations": self.iterations, "damping": self.damping,
             "angle_scale": self.angle_scale, "reach": self.reach,
-            "clearance": self.clearance, "lift": self.lift,
+            "clearance": self.clearance, "lift": self.lift, "arc": self.arc,
         })
     }
 }

@@ -1029,9 +1029,12 @@ impl Planter {
             let c = &self.chains[k];
             // the sole's lowest corner stays on or above the ground (`need`: the floor's
             // height above the target centre; reach_limb raises the target by what it lacks)
-            let floor = st.clearance
+            // (the larger of the flat floor and the swing's half-sine arc; both 0 in stance)
+            let flat = st.clearance
                 * ease_out((sigma - lift) / st.lift)
-                * ease_out((end - sigma) / st.lift); // 0 in stance
+                * ease_out((end - sigma) / st.lift);
+            let u = ((sigma - lift) / (end - lift).max(1e-9)).clamp(0.0, 1.0);
+            let floor = flat.max(st.arc * (std::f64::consts::PI * u).sin());
             let need = g + floor - tz;
             // the target on the path, in the trunk's frame: R^T (target - p)
             let rel = [wx - wp[0], wy - wp[1], tz - wp[2]];
