@@ -23,6 +23,8 @@ def test_demo_ends_by_saying_where_results_and_plots_are(capsys, tmp_path):
     assert read_gait_blocks(out / "best.gait")  # a gait file others can read
     verify = json.loads((out / "verify.json").read_text())
     assert verify["cycles"] == 10  # the demo's best is re-simulated for 10 cycles
+    # a newcomer's first result passes: the demo starts from the evolved Fr 0.75 trot
+    assert verify["checks"]["best"]["passes"], verify["checks"]["best"]["errors"]
     run = json.loads((out / "run.json").read_text())
     assert run["config"]["optimise"]["grammar"] == "concatenating"
     assert run["config"]["ge"]["population_size"] == 4

@@ -1,5 +1,5 @@
 """`muybridge demo`: the main job in a few minutes — a short concatenating-grammar optimisation
-of the seed trot on the physics horse, ending with where its results and plots are."""
+of the evolved Fr 0.75 trot on the physics horse, ending with where its results and plots are."""
 
 from __future__ import annotations
 
@@ -14,8 +14,10 @@ DEMO_CONFIG = "demo"  # data/experiments/demo.toml
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser(
         "demo", help="a short GE optimisation of the trot on the physics horse (minutes)",
-        description="Evolve the seed trot with the concatenating functions grammar (thesis "
-                    "Listing 8.1, with the stance phase warp extension) for a few generations "
+        description="Evolve the Fr 0.75 trot (data/optimised/trot-fr075.gait, itself evolved "
+                    "from the published seed trot, which falls on the physics horse) with the "
+                    "concatenating functions grammar (thesis Listing 8.1, with the stance phase "
+                    "warp extension) for a few generations "
                     "on the default physics backend, re-simulate the best for 10 cycles, and "
                     "print where the gait file, statistics and plots are.")
     p.add_argument("--out", metavar="DIR", default="out/demo/optimise",
