@@ -3,7 +3,8 @@
 # 10.2 plan, of the 60 s controller sweep (data/sessions/sweep-60s.mid) and of the 58 s turning
 # session (data/sessions/turns-58s.mid: full left, full right and half right at each gait; on
 # the flat and on the game's hills, godot_project/data/hills.terrain.json) in
-# the reference trace, the Godot telemetry and (the plan) the exported USD stage, the plots,
+# the reference trace, the Godot telemetry and (the plan and the sweep) the exported USD stage,
+# the plots,
 # side-view shots of the four gaits at touchdown and mid-stance (Xvfb) and the README's tables
 # (tools/realism_tables.py). Needs
 # `make setup-godot native`.
@@ -43,8 +44,11 @@ timeout -k 10 600 "$godot" --headless --path "$here/godot_project" -- --midi "$t
     --telemetry "$tmp/turns-godot.jsonl" --no-midi-devices >/dev/null 2>&1
 timeout -k 10 600 "$godot" --headless --path "$here/godot_project" -- --midi "$turns" \
     --terrain "$hills" --telemetry "$tmp/hills-godot.jsonl" --no-midi-devices >/dev/null 2>&1
-# the USD export of the plan at 60 time codes a second (the skinned mesh's lowest hoof vertex)
+# the USD export of the plan and of the sweep at 60 time codes a second (the skinned mesh's
+# lowest hoof vertex)
 "$py" export usd --out "$tmp/plan.usdc" --plan "$plan" --fps 60 >/dev/null
+"$py" export usd --out "$tmp/session.usdc" --session "$session" --mode automatic \
+    --auto-check button --gaits "" --fps 60 >/dev/null
 
 # `realism` exits 1 when a segment misses the bar: the report is written all the same
 # (from the temporary directory, so each report's "source" is the trace's name, not a path)
@@ -53,6 +57,7 @@ for name in plan-ref plan-godot session-ref session-godot turns-ref turns-godot 
     (cd "$tmp" && "$py" realism "$name.jsonl" --out "$out/$name.json" >/dev/null) || true
 done
 (cd "$tmp" && "$py" realism plan.usdc --out "$out/plan-usd.json" >/dev/null) || true
+(cd "$tmp" && "$py" realism session.usdc --out "$out/session-usd.json" >/dev/null) || true
 (cd "$tmp" && "$py" realism plan-ref.jsonl --plot "$out/plots" >/dev/null) || true
 
 for g in walk:1.0 trot:2.0 canter:3.0 gallop:4.0; do

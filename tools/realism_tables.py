@@ -27,6 +27,7 @@ REPORTS = (
     ("plan-usd", "Table 10.2 plan, exported USD (skinned mesh)"),
     ("session-ref", "60 s sweep, reference trace"),
     ("session-godot", "60 s sweep, Godot telemetry"),
+    ("session-usd", "60 s sweep, exported USD (skinned mesh)"),
     ("turns-ref", "58 s turning session, reference trace"),
     ("turns-godot", "58 s turning session, Godot telemetry"),
     ("hills-ref", "58 s turning session on the hills, reference trace"),

@@ -135,3 +135,36 @@ def test_a_horse_profile_plan_bakes_in_its_profile(tmp_path):
     kgts, _, end = run_plan(kgts_data(sk, "horse"), read_plan(plan))
     assert clip.info["duration_s"] == pytest.approx(kgts.time_of(end))
     assert clip.info["distance_m"] > 0.5 * 11.0 * 0.5  # half a second of an 11 m/s gallop
+
+
+def test_a_steered_session_bakes_as_the_reference_replays_it(tmp_path):
+    """`export usd --session`: a short controller session (trot, then a left turn on the
+    steer knob) replayed as `kgts run --session` replays it; the stage's `session` clip is the
+    one `realism` reads from a stage without a plan, its hooves the reference's planted ones
+    within 1 mm, the trunk turned left."""
+    import json
+
+    from muybridge.cli import main
+    from muybridge.export.usd import usd_hoof_track
+    from muybridge.midi.session import session_kgts
+    from muybridge.model import Kinematics
+    from muybridge.model.hoof import hoof_points
+
+    script = tmp_path / "s.json"
+    script.write_text(json.dumps({"events": [
+        {"time": 0.0, "control": "froude", "froude": 2.0},
+        {"time": 2.0, "control": "steer", "steer": 1.0}], "end": 4.0}))
+    session = tmp_path / "s.mid"
+    assert main(["midi", "script", str(script), "--out", str(session)]) == 0
+    out = tmp_path / "session.usda"
+    assert main(["export", "usd", "--out", str(out), "--session", str(session), "--gaits", "",
+                 "--fps", "30"]) == 0
+    sk = load_skeleton(DEFAULT_MODEL)
+    d = usd_hoof_track(out, skeleton=sk)
+    kgts, end = session_kgts(kgts_data(sk), session)
+    assert d["time"][-1] == pytest.approx(end, abs=1 / 30)
+    planted = Planter(kgts, sk, kgts.data.settings.planting).pose(d["time"])
+    centres, _ = hoof_points(sk, Kinematics(sk).forward(planted.q, planted.root).matrices())
+    assert np.abs(d["sole"] - centres).max() < 1e-3
+    heading = np.degrees(np.arctan2(d["root"][:, 1, 0], d["root"][:, 0, 0]))
+    assert heading[-1] > 10  # steered left (+)

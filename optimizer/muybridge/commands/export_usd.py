@@ -24,7 +24,8 @@ def register_export(export_sub: argparse._SubParsersAction) -> None:
     p.add_argument("--record", type=Path, metavar="SIM.npz",
                    help="physics recording (muybridge simulate --record) as rigid Xforms")
     p.add_argument("--default", metavar="CLIP",
-                   help="bound animation / default variant (default: plan, else trot)")
+                   help="bound animation / default variant (default: plan, else session, else "
+                        "trot)")
     add_clip_arguments(p)
     p.add_argument("--no-geometry", action="store_true", help="skeleton and animations only")
     add_json_flag(p)
@@ -36,6 +37,13 @@ def add_clip_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--plan", type=Path, metavar="PLAN",
                    help="bake this KGTS plan file (Table 10.2 format, e.g. "
                         "data/plans/table_10_2.toml) as the 'plan' animation")
+    p.add_argument("--session", type=Path, metavar="SESSION.mid",
+                   help="bake a controller session (`muybridge midi record` / `midi script`) "
+                        "as the 'session' animation, replayed as `kgts run --session` does")
+    p.add_argument("--mode", choices=("automatic", "manual"), default=None,
+                   help="--session: the KGTS mode (default: the library's)")
+    p.add_argument("--auto-check", choices=("cycle_start", "button"), default=None,
+                   help="--session: when automatic mode reads its slider")
     p.add_argument("--gaits", default="walk,trot,canter,gallop",
                    help="comma-separated gaits to export one cycle of (default: all four)")
     p.add_argument("--fps", type=float, default=24.0,
@@ -51,7 +59,7 @@ def add_clip_arguments(p: argparse.ArgumentParser) -> None:
 def clips_from_arguments(args: argparse.Namespace):  # type: ignore[no-untyped-def]
     """(skeleton, clips) from `add_clip_arguments`' options."""
     from ..errors import ConfigError
-    from ..export.usd import CYCLE_FROUDE, gait_cycle_clip, kgts_data, plan_clip
+    from ..export.usd import CYCLE_FROUDE, gait_cycle_clip, kgts_data, plan_clip, session_clip
     from ..model import DEFAULT_MODEL, load_skeleton
     from ..motion.gaitdata import NATURAL_GAITS, load_adjuster, load_gait_motion
 
@@ -82,8 +90,16 @@ def clips_from_arguments(args: argparse.Namespace):  # type: ignore[no-untyped-d
         clips.append(plan_clip(skeleton, args.plan, fps=args.fps,
                                data=data if profile == "thesis" else kgts_data(skeleton,
                                                                                profile)))
+    if args.session is not None:
+        if data is None:
+            raise ConfigError("--session runs the KGTS on the repository's gait data",
+                              hint="drop --motion-dir/--adjuster-dir/--no-adjusters")
+        clips.append(session_clip(skeleton, args.session, fps=args.fps, data=data,
+                                  mode=args.mode, auto_check=args.auto_check))
+    elif args.mode or args.auto_check:
+        raise ConfigError("--mode and --auto-check are for --session")
     if not clips:
-        raise ConfigError("nothing to export", hint="give --gaits or --plan")
+        raise ConfigError("nothing to export", hint="give --gaits, --plan or --session")
     return skeleton, clips
 
 
@@ -92,8 +108,8 @@ def run_usd(args: argparse.Namespace) -> CommandResult:
 
     skeleton, clips = clips_from_arguments(args)
     names = [c.name for c in clips]
-    default = args.default or ("plan" if "plan" in names else "trot" if "trot" in names
-                               else names[0])
+    default = args.default or next((n for n in ("plan", "session", "trot") if n in names),
+                                   names[0])
     recording = read_recording(args.record, skeleton) if args.record else None
     summary = write_usd(args.out, skeleton, clips, default_clip=default, recording=recording,
                         fps=args.fps, geometry=not args.no_geometry)

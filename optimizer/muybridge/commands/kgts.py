@@ -188,19 +188,10 @@ def run_plan_command(args: argparse.Namespace) -> CommandResult:
 
 def _session_kgts(args: argparse.Namespace, data: Any) -> tuple[Any, float]:
     """The reference KGTS replaying a controller session, and the time it runs to."""
-    from ..kgts.runtime import Kgts
-    from ..midi.mapfile import DEFAULT_MAP, read_map
-    from ..midi.session import kgts_events, read_session
+    from ..midi.session import session_kgts
 
-    events, length = read_session(args.session)
-    midi_map = read_map(args.midi_map or DEFAULT_MAP)
-    over = {k: v for k, v in (("mode", args.mode), ("auto_check", args.auto_check)) if v}
-    settings = data.settings.with_(**over) if over else data.settings
-    kgts = Kgts(data, args.froude, settings=settings,
-                events=kgts_events(events, midi_map, data))
-    end = length + max(0.0, args.tail)
-    kgts.advance_to(end)
-    return kgts, end
+    return session_kgts(data, args.session, midi_map=args.midi_map, froude=args.froude,
+                        mode=args.mode, auto_check=args.auto_check, tail=args.tail)
 
 
 def score_command(args: argparse.Namespace) -> CommandResult:

@@ -203,7 +203,28 @@ def plan_clip(skeleton: Skeleton, plan: str | Path, *, fps: float = DEFAULT_FPS,
     steps = read_plan(plan)
     data = kgts_data(skeleton, steps.profile) if data is None else data
     kgts, _, end_sigma = run_plan(data, steps)
-    end_t = float(kgts.time_of(end_sigma))
+    info = {"plan": str(plan), "cycles": end_sigma / kgts.S,
+            "steps": "; ".join(f"{s.gait} Fr {s.froude:g} x {s.cycles}" for s in steps.steps),
+            "thesis": "section 10.3, Table 10.2"}
+    return _kgts_clip(skeleton, kgts, float(kgts.time_of(end_sigma)), data, name, info, fps)
+
+
+def session_clip(skeleton: Skeleton, session: str | Path, *, fps: float = DEFAULT_FPS,
+                 data: Any | None = None, name: str = "session", **replay: Any) -> SkelClip:
+    """A controller session (`muybridge midi record` / `midi script`) replayed through the
+    reference KGTS as the game does (`midi.session.session_kgts`; `replay`: its froude, mode,
+    auto_check, tail, midi_map) and baked as `plan_clip` bakes a plan, steering included."""
+    from ..midi.session import session_kgts
+
+    data = kgts_data(skeleton) if data is None else data
+    kgts, end_t = session_kgts(data, session, **replay)
+    info = {"session": str(session), "thesis": "section 10.3.2 (the control surface)"}
+    return _kgts_clip(skeleton, kgts, float(end_t), data, name, info, fps)
+
+
+def _kgts_clip(skeleton: Skeleton, kgts: Any, end_t: float, data: Any, name: str,
+               info: dict[str, Any], fps: float) -> SkelClip:
+    """A KGTS run baked at `fps` from time 0 to `end_t`, planted (`plan_clip`)."""
     codes = cycle_time_codes(end_t, fps)
     times = codes / fps
     frames = kgts.sample(times)
@@ -212,14 +233,12 @@ def plan_clip(skeleton: Skeleton, plan: str | Path, *, fps: float = DEFAULT_FPS,
     q, root = planted.q, planted.root
     transitions = [c for c in kgts.changes if c.kind == "transition"]
     info = {
-        "plan": str(plan), "duration_s": end_t, "cycles": end_sigma / kgts.S,
-        "steps": "; ".join(f"{s.gait} Fr {s.froude:g} x {s.cycles}" for s in steps.steps),
+        **info, "duration_s": end_t,
         "transitions": "; ".join(
             f"{c.source[0]}->{c.target[0]} at {c.time:.3f} s ("
             + " ".join(f"{limb} {n:g}" for limb, n in c.stages.items()) + " stages)"
             for c in transitions),
         "distance_m": float(frames.root_x[-1]), "in_place": False,
-        "thesis": "section 10.3, Table 10.2",
     }
     clip = joint_angle_clip(skeleton, name, times, q, root, fps=fps, info=info)
     clip.channels = {
@@ -794,9 +813,10 @@ def _check_skinning(prim: Any) -> list[str]:
 
 # ---- reading a stage back for the realism measure -----------------------------------------
 
-def usd_hoof_track(path: str | Path, clip: str = "plan",
+def usd_hoof_track(path: str | Path, clip: str | None = None,
                    skeleton: Skeleton | None = None) -> dict[str, Any]:
-    """Per time code of the stage's `clip`: root transforms (T, 4, 4), sole centres (T, 4, 3)
+    """Per time code of the stage's `clip` (default: its `plan` animation, else its
+    `session` one): root transforms (T, 4, 4), sole centres (T, 4, 3)
     of the hoof boxes, the height of the lowest skinned mesh vertex of each hoof (T, 4), the
     KGTS's contact flags and labels (the clip's `muybridge:contact_LIMB`, `gait`,
     `transition` channels); time in seconds (`realism.read_usd_track`)."""
@@ -807,10 +827,13 @@ def usd_hoof_track(path: str | Path, clip: str = "plan",
     stage = Usd.Stage.Open(str(path))
     if stage is None:
         raise UsdExportError("cannot open the stage", file=path)
+    if clip is None:
+        has_plan = UsdSkel.Animation.Get(stage, f"{ANIMATIONS_PRIM}/plan")
+        clip = "plan" if has_plan else "session"
     anim = UsdSkel.Animation.Get(stage, f"{ANIMATIONS_PRIM}/{clip}")
     if not anim:
         raise UsdExportError(f"the stage has no {clip!r} animation", file=path,
-                             hint="export it with --plan")
+                             hint="export it with --plan or --session")
     codes = np.array(anim.GetTranslationsAttr().GetTimeSamples(), dtype=float)
     fps = stage.GetTimeCodesPerSecond()
     joints = [str(j) for j in anim.GetJointsAttr().Get()]

@@ -153,6 +153,25 @@ def kgts_events(events: list[SessionEvent], midi_map: MidiMap, library: Any) -> 
     return out
 
 
+def session_kgts(library: Any, session: str | Path, *, midi_map: str | Path | None = None,
+                 froude: float = 1.0, mode: str | None = None, auto_check: str | None = None,
+                 tail: float = 1.0) -> tuple[Any, float]:
+    """The reference KGTS replaying a controller session as the game does (from `froude`,
+    in one `mode`, `tail` seconds past the session's end), advanced to that end, and the end
+    time: what `kgts run --session` traces and `export usd|gltf --session` bakes."""
+    from ..kgts.runtime import Kgts
+    from .mapfile import DEFAULT_MAP, read_map
+
+    events, length = read_session(session)
+    m = read_map(midi_map or DEFAULT_MAP)
+    over = {k: v for k, v in (("mode", mode), ("auto_check", auto_check)) if v}
+    settings = library.settings.with_(**over) if over else library.settings
+    kgts = Kgts(library, froude, settings=settings, events=kgts_events(events, m, library))
+    end = length + max(0.0, tail)
+    kgts.advance_to(end)
+    return kgts, end
+
+
 def _binding_events(midi_map: MidiMap, control: str, time: float, value: int
                     ) -> list[SessionEvent]:
     b = midi_map.binding(control)
