@@ -59,7 +59,7 @@ def add_clip_arguments(p: argparse.ArgumentParser) -> None:
 def clips_from_arguments(args: argparse.Namespace):  # type: ignore[no-untyped-def]
     """(skeleton, clips) from `add_clip_arguments`' options."""
     from ..errors import ConfigError
-    from ..export.usd import CYCLE_FROUDE, gait_cycle_clip, kgts_data, plan_clip, session_clip
+    from ..export.usd import CYCLE_FROUDE, gait_cycle_clip, kgts_clip, kgts_data, plan_clip
     from ..model import DEFAULT_MODEL, load_skeleton
     from ..motion.gaitdata import NATURAL_GAITS, load_adjuster, load_gait_motion
 
@@ -94,8 +94,13 @@ def clips_from_arguments(args: argparse.Namespace):  # type: ignore[no-untyped-d
         if data is None:
             raise ConfigError("--session runs the KGTS on the repository's gait data",
                               hint="drop --motion-dir/--adjuster-dir/--no-adjusters")
-        clips.append(session_clip(skeleton, args.session, fps=args.fps, data=data,
-                                  mode=args.mode, auto_check=args.auto_check))
+        from ..midi.session import session_kgts
+
+        # replayed as `kgts run --session` replays it (from Fr 1, a second past its end)
+        kgts, end = session_kgts(data, args.session, mode=args.mode, auto_check=args.auto_check)
+        clips.append(kgts_clip(skeleton, kgts, float(end), data, "session",
+                               {"session": str(args.session),
+                                "thesis": "section 10.3.2 (the control surface)"}, args.fps))
     elif args.mode or args.auto_check:
         raise ConfigError("--mode and --auto-check are for --session")
     if not clips:

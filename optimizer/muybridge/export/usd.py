@@ -206,25 +206,14 @@ def plan_clip(skeleton: Skeleton, plan: str | Path, *, fps: float = DEFAULT_FPS,
     info = {"plan": str(plan), "cycles": end_sigma / kgts.S,
             "steps": "; ".join(f"{s.gait} Fr {s.froude:g} x {s.cycles}" for s in steps.steps),
             "thesis": "section 10.3, Table 10.2"}
-    return _kgts_clip(skeleton, kgts, float(kgts.time_of(end_sigma)), data, name, info, fps)
+    return kgts_clip(skeleton, kgts, float(kgts.time_of(end_sigma)), data, name, info, fps)
 
 
-def session_clip(skeleton: Skeleton, session: str | Path, *, fps: float = DEFAULT_FPS,
-                 data: Any | None = None, name: str = "session", **replay: Any) -> SkelClip:
-    """A controller session (`muybridge midi record` / `midi script`) replayed through the
-    reference KGTS as the game does (`midi.session.session_kgts`; `replay`: its froude, mode,
-    auto_check, tail, midi_map) and baked as `plan_clip` bakes a plan, steering included."""
-    from ..midi.session import session_kgts
-
-    data = kgts_data(skeleton) if data is None else data
-    kgts, end_t = session_kgts(data, session, **replay)
-    info = {"session": str(session), "thesis": "section 10.3.2 (the control surface)"}
-    return _kgts_clip(skeleton, kgts, float(end_t), data, name, info, fps)
-
-
-def _kgts_clip(skeleton: Skeleton, kgts: Any, end_t: float, data: Any, name: str,
-               info: dict[str, Any], fps: float) -> SkelClip:
-    """A KGTS run baked at `fps` from time 0 to `end_t`, planted (`plan_clip`)."""
+def kgts_clip(skeleton: Skeleton, kgts: Any, end_t: float, data: Any, name: str,
+              info: dict[str, Any], fps: float = DEFAULT_FPS) -> SkelClip:
+    """A KGTS run (a plan's, or a controller session's replayed by
+    `midi.session.session_kgts`: `export usd --session`) baked at `fps` from time 0 to
+    `end_t`, planted, with the channels of `plan_clip`."""
     codes = cycle_time_codes(end_t, fps)
     times = codes / fps
     frames = kgts.sample(times)

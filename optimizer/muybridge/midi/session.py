@@ -30,14 +30,16 @@ from typing import Any
 
 from ..errors import MuybridgeError
 from ..kgts.plan import Plan, PlanStep, run_plan
-from ..kgts.runtime import Event
+from ..kgts.runtime import Event, Kgts
 from .mapfile import (
     BUTTONS,
     CONTROLS,
+    DEFAULT_MAP,
     KNOBS,
     SLIDERS,
     MidiMap,
     knob_steer,
+    read_map,
     slider_froude,
     slider_value,
     steer_value,
@@ -159,9 +161,6 @@ def session_kgts(library: Any, session: str | Path, *, midi_map: str | Path | No
     """The reference KGTS replaying a controller session as the game does (from `froude`,
     in one `mode`, `tail` seconds past the session's end), advanced to that end, and the end
     time: what `kgts run --session` traces and `export usd|gltf --session` bakes."""
-    from ..kgts.runtime import Kgts
-    from .mapfile import DEFAULT_MAP, read_map
-
     events, length = read_session(session)
     m = read_map(midi_map or DEFAULT_MAP)
     over = {k: v for k, v in (("mode", mode), ("auto_check", auto_check)) if v}
