@@ -32,14 +32,13 @@ def test_every_clip_is_an_animation_of_the_skinned_body(glb):
 
 
 def test_hooves_of_the_file_are_where_the_reference_puts_them(glb):
-    from muybridge.commands.export_usd import clips_from_arguments
+    import argparse
 
-    class Args:
-        gaits, plan, fps, model = "trot", None, 30.0, None
-        motion_dir = adjuster_dir = None
-        no_adjusters = False
+    from muybridge.commands.export_usd import add_clip_arguments, clips_from_arguments
 
-    sk, clips = clips_from_arguments(Args())
+    parser = argparse.ArgumentParser()
+    add_clip_arguments(parser)  # the export commands' own options, so none is missing
+    sk, clips = clips_from_arguments(parser.parse_args(["--gaits", "trot", "--fps", "30"]))
     clip = clips[0]
     back = read_gltf(glb)
     bind = to_gltf(bind_transforms(sk))
