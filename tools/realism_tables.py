@@ -65,10 +65,9 @@ def _row(label: str, s: dict, turns: bool, gait: bool) -> str:
 def _worst(segs: list[dict]) -> dict:
     """The worst of each measure over the transitions (the direction that misses the bar)."""
     low = ("stance_height_p5", "penetration_stance", "penetration_swing", "contact_agreement",
-           "swing_agreement")
-    return {k: (min if k in low else max)(s[k] for s in segs)
-            for k in ("slide_p95", "slide_max", "stance_height_p5", "stance_height_p95",
-                      *low[1:], "jump_ratio_max")}
+           "swing_agreement")  # worse when lower; the rest worse when higher
+    high = ("slide_p95", "slide_max", "stance_height_p95", "jump_ratio_max")
+    return {k: (min if k in low else max)(s[k] for s in segs) for k in low + high}
 
 
 def table(name: str, title: str, report: dict) -> str:

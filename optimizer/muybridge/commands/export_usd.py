@@ -8,7 +8,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from . import CommandResult, add_json_flag
+from . import CommandResult, add_json_flag, add_session_flags, session_from_flags
 
 
 def register_export(export_sub: argparse._SubParsersAction) -> None:
@@ -37,13 +37,7 @@ def add_clip_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--plan", type=Path, metavar="PLAN",
                    help="bake this KGTS plan file (Table 10.2 format, e.g. "
                         "data/plans/table_10_2.toml) as the 'plan' animation")
-    p.add_argument("--session", type=Path, metavar="SESSION.mid",
-                   help="bake a controller session (`muybridge midi record` / `midi script`) "
-                        "as the 'session' animation, replayed as `kgts run --session` does")
-    p.add_argument("--mode", choices=("automatic", "manual"), default=None,
-                   help="--session: the KGTS mode (default: the library's)")
-    p.add_argument("--auto-check", choices=("cycle_start", "button"), default=None,
-                   help="--session: when automatic mode reads its slider")
+    add_session_flags(p, "bake as the 'session' animation")
     p.add_argument("--gaits", default="walk,trot,canter,gallop",
                    help="comma-separated gaits to export one cycle of (default: all four)")
     p.add_argument("--fps", type=float, default=24.0,
@@ -94,15 +88,12 @@ def clips_from_arguments(args: argparse.Namespace):  # type: ignore[no-untyped-d
         if data is None:
             raise ConfigError("--session runs the KGTS on the repository's gait data",
                               hint="drop --motion-dir/--adjuster-dir/--no-adjusters")
-        from ..midi.session import session_kgts
-
-        # replayed as `kgts run --session` replays it (from Fr 1, a second past its end)
-        kgts, end = session_kgts(data, args.session, mode=args.mode, auto_check=args.auto_check)
+        kgts, end = session_from_flags(data, args)  # as `kgts run --session` replays it
         clips.append(kgts_clip(skeleton, kgts, float(end), data, "session",
                                {"session": str(args.session),
                                 "thesis": "section 10.3.2 (the control surface)"}, args.fps))
-    elif args.mode or args.auto_check:
-        raise ConfigError("--mode and --auto-check are for --session")
+    elif args.mode or args.auto_check or args.midi_map:
+        raise ConfigError("--mode, --auto-check and --midi-map are for --session")
     if not clips:
         raise ConfigError("nothing to export", hint="give --gaits, --plan or --session")
     return skeleton, clips

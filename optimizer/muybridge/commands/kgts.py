@@ -7,7 +7,7 @@ import argparse
 from pathlib import Path
 from typing import Any
 
-from . import CommandResult, add_json_flag, add_profile_flag
+from . import CommandResult, add_json_flag, add_profile_flag, add_session_flags, session_from_flags
 
 _ROWS = ("FL", "HL", "HR", "FR")  # Table 10.3's column order
 
@@ -20,21 +20,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                                      "transition stages, trace, Figs. 10.5/10.6")
     r.add_argument("plan", type=Path, nargs="?", default=None,
                    help="plan file (e.g. data/plans/table_10_2.toml)")
-    r.add_argument("--session", type=Path, default=None, metavar="SESSION.mid",
-                   help="instead of a plan: replay a controller session (`muybridge midi "
-                        "record` / `midi script`) as the game does, from --froude, in one "
-                        "--mode, until --tail s after its end")
-    r.add_argument("--midi-map", type=Path, default=None,
-                   help="controller map for --session (default: godot_project/config/"
-                        "midi_map.json)")
-    r.add_argument("--froude", type=float, default=1.0, help="--session: starting Froude "
-                                                             "number (1.0, as the game)")
-    r.add_argument("--mode", choices=("automatic", "manual"), default=None,
-                   help="--session: the KGTS mode (default: the library's)")
-    r.add_argument("--auto-check", choices=("cycle_start", "button"), default=None,
-                   help="--session: when automatic mode reads its slider")
-    r.add_argument("--tail", type=float, default=1.0,
-                   help="--session: seconds played after its end (1.0, as the game)")
+    add_session_flags(r, "instead of a plan")
     r.add_argument("--library", type=Path, default=None,
                    help="gait library JSON (default: built from the repository's data)")
     add_profile_flag(r, default=None, uses="the library built without --library",
@@ -118,7 +104,7 @@ def run_plan_command(args: argparse.Namespace) -> CommandResult:
 
         raise ConfigError("--terrain plants the --trace poses: give --trace too")
     if args.session is not None:
-        kgts, duration = _session_kgts(args, data)
+        kgts, duration = session_from_flags(data, args)
         end_sigma = float(kgts.sample([duration]).sigma[0])
     else:
         assert plan is not None
@@ -184,14 +170,6 @@ def run_plan_command(args: argparse.Namespace) -> CommandResult:
         data_out["plots"] = [str(p) for p in paths]
         text.append("plots: " + ", ".join(str(p) for p in paths))
     return CommandResult(data=data_out, text="\n".join(text))
-
-
-def _session_kgts(args: argparse.Namespace, data: Any) -> tuple[Any, float]:
-    """The reference KGTS replaying a controller session, and the time it runs to."""
-    from ..midi.session import session_kgts
-
-    return session_kgts(data, args.session, midi_map=args.midi_map, froude=args.froude,
-                        mode=args.mode, auto_check=args.auto_check, tail=args.tail)
 
 
 def score_command(args: argparse.Namespace) -> CommandResult:

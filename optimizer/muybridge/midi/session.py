@@ -157,7 +157,7 @@ def kgts_events(events: list[SessionEvent], midi_map: MidiMap, library: Any) -> 
 
 def session_kgts(library: Any, session: str | Path, *, midi_map: str | Path | None = None,
                  froude: float = 1.0, mode: str | None = None, auto_check: str | None = None,
-                 tail: float = 1.0) -> tuple[Any, float]:
+                 tail: float = 1.0) -> tuple[Kgts, float]:
     """The reference KGTS replaying a controller session as the game does (from `froude`,
     in one `mode`, `tail` seconds past the session's end), advanced to that end, and the end
     time: what `kgts run --session` traces and `export usd|gltf --session` bakes."""

@@ -160,7 +160,7 @@ def build_mjcf(
     missing = [n for n in free if n not in kd]
     if missing:
         raise ValueError(f"no spring-damper coefficients for {missing}")
-    abduction = _abduction_dofs(skeleton) if s.abduction > 0 else {}
+    abduction = _abduction_joints(skeleton) if s.abduction > 0 else []
     mgh = skeleton.total_mass * GRAVITY * skeleton.hip_height
     bal = s.balance
     balance_axes = (("root_yaw",) if bal.heading else ()) + ("root_pitch", "root_roll")
@@ -224,7 +224,7 @@ def build_mjcf(
             w(f'{pad}<body name="{b.name}" pos="{ax:.9g} {ay:.9g} {az:.9g}"'
               f' quat="{qw:.12g} 0 {qy:.12g} 0">')
             for d in j.dofs:
-                if d.locked and abduction.get(j.name) is d:
+                if d.locked and d.kind == "abd" and j.name in abduction:
                     w(f'{pad}  <joint name="{joint_name(f"{j.name}.abd")}" type="hinge"'
                       f' axis="{j.lateral_sign:g} 0 0"'
                       f' range="{-s.abduction:.9g} {s.abduction:.9g}"/>')
@@ -319,11 +319,10 @@ def build_mjcf(
     )
 
 
-def _abduction_dofs(skeleton: Skeleton) -> dict[str, object]:
-    """Joint name -> its locked abduction DOF, for each limb's first joint that has an
-    abduction axis (the axis the kinematic runtime turns with, `kgts.planting.limb_chains`),
-    in LIMBS order."""
-    out: dict[str, object] = {}
+def _abduction_joints(skeleton: Skeleton) -> list[str]:
+    """Each limb's first joint that has an abduction axis (the axis the kinematic runtime
+    turns with, `kgts.planting.limb_chains`), where the model file locks it, in LIMBS order."""
+    out = []
     for limb in LIMBS:
         for b in skeleton.bones:
             if b.limb != limb:
@@ -332,7 +331,7 @@ def _abduction_dofs(skeleton: Skeleton) -> dict[str, object]:
             abd = [d for d in j.dofs if d.kind == "abd"]
             if abd:
                 if abd[0].locked:
-                    out[j.name] = abd[0]
+                    out.append(j.name)
                 break
     return out
 
