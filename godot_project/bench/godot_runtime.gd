@@ -330,7 +330,7 @@ func _agreement(lib: Object, use_terms: bool) -> float:
 
 ## ms per frame of the native herd: advance + "rotations" (get_bone_rotations), + "world"
 ## (and every bone's get_bone_world_buffer: capsule MultiMeshes), or "skin" (advance +
-## get_world_buffer into the skinning texture, as scenes/herd_body.gd draws a skinned herd).
+## get_world_bytes into the skinning texture, as scenes/herd_body.gd draws a skinned herd).
 func _time_native(herd: Object, seconds: float, mode: String) -> Array:
 	var nb := bone_parent.size()
 	var n: int = herd.get_count()
@@ -343,8 +343,7 @@ func _time_native(herd: Object, seconds: float, mode: String) -> Array:
 		if not herd.advance(DT):
 			break
 		if mode == "skin":
-			var world: PackedFloat32Array = herd.get_world_buffer()
-			image.set_data(nb * 3, n, false, Image.FORMAT_RGBAF, world.to_byte_array())
+			image.set_data(nb * 3, n, false, Image.FORMAT_RGBAF, herd.get_world_bytes())
 			texture.update(image)
 		else:
 			var rot: PackedFloat32Array = herd.get_bone_rotations()
@@ -410,7 +409,7 @@ func _print(rows: Array, opts: Dictionary, agree: float) -> void:
 	print("")
 	print("ms per frame (medians). native: KgtsHerd.advance(dt) + get_bone_rotations() (+ "
 		+ ("get_bone_world_buffer() for each of the %d bones, MultiMesh-ready). " % bone_parent.size())
-		+ "Skinning texture: advance + get_world_buffer() uploaded as the skinned herd's bone "
+		+ "Skinning texture: advance + get_world_bytes() uploaded as the skinned herd's bone "
 		+ "texture (scenes/herd_body.gd; the vertex shader skins). "
 		+ "GDScript, same work: clock, limb phases and contacts, the 21 curves + adjusters, joint "
 		+ "offsets, bone quaternions; curves from the ASTs on a stack machine, or from the "

@@ -338,7 +338,7 @@ func herd_heading() -> float:
 
 func _update_member(m: Dictionary) -> void:
 	if m["body"] != null:
-		m["body"].update(m["herd"].get_world_buffer())
+		m["body"].update(m["herd"].get_world_bytes())
 		return
 	var meshes: Array = m["meshes"]
 	for i in meshes.size():

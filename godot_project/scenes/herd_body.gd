@@ -125,11 +125,12 @@ func _take(scene: Node, skel: Skeleton3D, lib_bones: Array) -> String:
 	return ""
 
 
-## Uploads every horse's bone transforms (`herd.get_world_buffer()`, N x bones x 12 floats).
-func update(world: PackedFloat32Array) -> void:
-	if _image == null or world.size() != _count * _bones * 12:
+## Uploads every horse's bone transforms: `herd.get_world_bytes()`, the bytes of N x bones x
+## 12 floats (the bytes themselves: no per-frame copy of the whole buffer).
+func update(world_bytes: PackedByteArray) -> void:
+	if _image == null or world_bytes.size() != _count * _bones * 12 * 4:
 		return
-	_image.set_data(_bones * 3, _count, false, Image.FORMAT_RGBAF, world.to_byte_array())
+	_image.set_data(_bones * 3, _count, false, Image.FORMAT_RGBAF, world_bytes)
 	_texture.update(_image)
 
 

@@ -104,6 +104,7 @@ func test_the_skinned_bodies_stand_on_their_hooves() -> void:
 		var nb: int = m["library"].get_bone_count()
 		check_eq(world.size(), int(m["count"]) * nb * 12, "%s world buffer" % m["name"])
 		check(body._image.get_data() == world.to_byte_array(), "%s texture" % m["name"])
+		check(m["herd"].get_world_bytes() == world.to_byte_array(), "%s world bytes" % m["name"])
 		var bones: Array = m["library"].get_bones()
 		var contacts: PackedByteArray = m["herd"].get_contacts()
 		# each vertex's main bone

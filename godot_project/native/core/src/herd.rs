@@ -324,28 +324,45 @@ impl Herd {
 
     /// Every bone's world transform of every horse, horse-major (horse h's bone b at row
     /// h * bones + b, 12 floats each in the MultiMesh TRANSFORM_3D layout): the rows of a
-    /// skinning texture (the herd's skinned bodies, scenes/herd_body.gd).
+    /// skinning texture (the herd's skinned bodies, scenes/herd_body.gd). `out` holds
+    /// exactly N x bones x 12 floats. Written straight into `out` when nothing is cached: a
+    /// herd frame's skinning data is 1.3 MB for 1000 horses, and each copy costs ~0.1 ms.
     pub fn world_buffer(&mut self, out: &mut [f32]) {
-        if !self.world_valid {
-            self.compute_world();
-        }
-        for (o, w) in out.chunks_exact_mut(12).zip(&self.world) {
-            o.copy_from_slice(w);
+        let rows = self.frames.len() * self.rig.bones();
+        let (dst, rest) = out.as_chunks_mut::<12>();
+        assert!(
+            dst.len() == rows && rest.is_empty(),
+            "world_buffer: {} floats for {rows} bones",
+            out.len()
+        );
+        if self.world_valid {
+            dst.copy_from_slice(&self.world);
+        } else {
+            self.world_into(dst);
         }
     }
 
+    /// Fills the cache the per-bone buffers read.
     fn compute_world(&mut self) {
+        let mut world = std::mem::take(&mut self.world);
+        world.resize(self.frames.len() * self.rig.bones(), [0.0; 12]);
+        self.world_into(&mut world);
+        self.world = world;
+        self.world_valid = true;
+    }
+
+    /// Every horse's bone world transforms into `dst` (horses x bones rows).
+    fn world_into(&mut self, dst: &mut [[f32; 12]]) {
         if self.planar && self.planted.iter().all(|p| p.roll == 0.0) {
-            return self.compute_world_planar();
+            return self.world_planar_into(dst);
         }
         if !self.local_valid {
             self.compute_local();
         }
         let nb = self.rig.bones();
-        self.world.resize(self.frames.len() * nb, [0.0; 12]);
         let (rig, local, placements, planted) =
             (&self.rig, &self.local, &self.placements, &self.planted);
-        for_horses(&mut self.world, nb, |h0, rows| {
+        for_horses(dst, nb, |h0, rows| {
             let mut rot: Vec<Mat3> = vec![[[0.0; 3]; 3]; nb];
             let mut pos: Vec<Vec3> = vec![[0.0; 3]; nb];
             for (i, world) in rows.chunks_exact_mut(nb).enumerate() {
@@ -385,20 +402,18 @@ impl Herd {
                 }
             }
         });
-        self.world_valid = true;
     }
 }
 
 impl Herd {
-    /// `compute_world` for a planar rig (see `planar`): R = Ry(yaw) Rx(phi), phi summed along
+    /// `world_into` for a planar rig (see `planar`): R = Ry(yaw) Rx(phi), phi summed along
     /// the chain; positions by the same rotations.
-    fn compute_world_planar(&mut self) {
+    fn world_planar_into(&self, dst: &mut [[f32; 12]]) {
         let nb = self.rig.bones();
-        self.world.resize(self.frames.len() * nb, [0.0; 12]);
         let anchors: Vec<Vec3> = self.rig.anchor.iter().map(|a| to_godot(*a)).collect();
         let nd = self.rig.n_dof;
         let (rig, qs, placements, planted) = (&self.rig, &self.qs, &self.placements, &self.planted);
-        for_horses(&mut self.world, nb, |h0, rows| {
+        for_horses(dst, nb, |h0, rows| {
             let mut phi = vec![0.0f64; nb];
             let mut sc = vec![(0.0f64, 1.0f64); nb];
             let mut pos: Vec<Vec3> = vec![[0.0; 3]; nb];
@@ -461,7 +476,6 @@ impl Herd {
                 }
             }
         });
-        self.world_valid = true;
     }
 
     /// The general path, for tests (the planar one must agree with it).

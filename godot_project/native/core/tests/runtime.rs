@@ -445,14 +445,24 @@ fn herd_horses_are_single_runtimes() {
         }
     }
     // the horse-major buffer holds the same transforms, horse h's bone b at row h * bones + b
+    // (from the cache the per-bone buffers filled, and after a step, written straight in)
     let nb = herd.rig().bones();
     let mut all = vec![0f32; herd.len() * nb * 12];
-    herd.world_buffer(&mut all);
-    for bone in 0..nb {
-        herd.bone_world_buffer(bone, &mut a);
-        for h in 0..herd.len() {
-            let row = &all[(h * nb + bone) * 12..(h * nb + bone + 1) * 12];
-            assert_eq!(row, &a[h * 12..(h + 1) * 12], "horse {h} bone {bone}");
+    for cached in [true, false] {
+        if !cached {
+            herd.advance(1.0 / 60.0).unwrap();
+        }
+        herd.world_buffer(&mut all);
+        for bone in 0..nb {
+            herd.bone_world_buffer(bone, &mut a);
+            for h in 0..herd.len() {
+                let row = &all[(h * nb + bone) * 12..(h * nb + bone + 1) * 12];
+                assert_eq!(
+                    row,
+                    &a[h * 12..(h + 1) * 12],
+                    "horse {h} bone {bone} {cached}"
+                );
+            }
         }
     }
     let mut rot = vec![0.0f32; herd.len() * herd.rig().bones() * 4];

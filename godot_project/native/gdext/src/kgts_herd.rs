@@ -263,6 +263,32 @@ impl KgtsHerd {
         out
     }
 
+    /// `get_world_buffer` as the bytes of its floats (native byte order): what
+    /// `Image.set_data(bones * 3, N, false, Image.FORMAT_RGBAF, ...)` takes for a skinning
+    /// texture, without `to_byte_array()`'s copy of the whole buffer every frame.
+    #[func]
+    fn get_world_bytes(&mut self) -> PackedByteArray {
+        let mut out = PackedByteArray::new();
+        self.errors.with(self.herd.as_mut(), |h| {
+            let floats = h.len() * h.rig().bones() * 12;
+            out.resize(floats * 4);
+            // SAFETY: every bit pattern is a valid f32, and align_to_mut only hands out the
+            // aligned middle (Godot's buffers are 16-byte aligned; else the copy below)
+            let (head, middle, tail) = unsafe { out.as_mut_slice().align_to_mut::<f32>() };
+            if head.is_empty() && tail.is_empty() {
+                h.world_buffer(middle);
+            } else {
+                let mut v = vec![0f32; floats];
+                h.world_buffer(&mut v);
+                for (b, f) in out.as_mut_slice().chunks_exact_mut(4).zip(&v) {
+                    b.copy_from_slice(&f.to_ne_bytes());
+                }
+            }
+            Ok(())
+        });
+        out
+    }
+
     #[func]
     fn get_bone_world_buffer(&mut self, bone: i64) -> PackedFloat32Array {
         let mut out = PackedFloat32Array::new();
