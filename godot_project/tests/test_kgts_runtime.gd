@@ -43,7 +43,7 @@ func test_a_missing_or_corrupt_library_gives_an_error_not_a_crash() -> void:
 	check(table.search(text) != null, "the library has stride-length tables")
 	var bad := _write("lib_bad.json", table.sub(text, '"stride_length": ["x", '))
 	check(not rt.load_library(bad), "a corrupt library loads")
-	check(rt.last_error().contains("$.gaits.walk.kinematics.stride_length[0]: expected a number"),
+	check(rt.last_error().contains("$.gaits.walk.kinematics.stride_length[0]: invalid type: string"),
 		rt.last_error())
 	check(rt.last_error().contains("(hint: regenerate it with `muybridge export godot`)"),
 		rt.last_error())

@@ -169,26 +169,6 @@ impl<'a> Node<'a> {
         }
     }
 
-    /// A number with `x > bound` (jsonschema's exclusiveMinimum).
-    pub fn number_above(&self, bound: f64) -> DocResult<f64> {
-        let x = self.number()?;
-        if x > bound {
-            Ok(x)
-        } else {
-            Err(self.error(format!("{} must be above {bound}", fmt_num(x))))
-        }
-    }
-
-    /// A number with `x >= bound` (minimum).
-    pub fn number_at_least(&self, bound: f64) -> DocResult<f64> {
-        let x = self.number()?;
-        if x >= bound {
-            Ok(x)
-        } else {
-            Err(self.error(format!("{} must be at least {bound}", fmt_num(x))))
-        }
-    }
-
     /// A whole number (JSON integer) `>= min`.
     pub fn integer(&self, min: i64) -> DocResult<i64> {
         let i = match self.value {
@@ -215,35 +195,14 @@ impl<'a> Node<'a> {
     /// A string that must be one of `allowed`.
     pub fn one_of(&self, allowed: &[&str]) -> DocResult<&'a str> {
         let s = self.value.as_str().filter(|s| allowed.contains(s));
-        s.ok_or_else(|| {
-            self.error(format!(
-                "{} is not one of {}",
-                short(self.value),
-                allowed
-                    .iter()
-                    .map(|a| format!("\"{a}\""))
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            ))
-        })
-    }
-
-    pub fn vec3(&self) -> DocResult<[f64; 3]> {
-        let items = self.items(3, Some(3))?;
-        Ok([items[0].number()?, items[1].number()?, items[2].number()?])
-    }
-
-    pub fn numbers(&self, min: usize) -> DocResult<Vec<f64>> {
-        self.items(min, None)?.iter().map(|n| n.number()).collect()
-    }
-
-    pub fn is_null(&self) -> bool {
-        self.value.is_null()
+        s.ok_or_else(|| self.error(not_one_of(self.value, allowed)))
     }
 }
 
-fn fmt_num(x: f64) -> String {
-    format!("{x}")
+/// The message of a value outside its enum, in jsonschema's words.
+pub fn not_one_of(v: &Value, allowed: &[&str]) -> String {
+    let names: Vec<String> = allowed.iter().map(|a| format!("\"{a}\"")).collect();
+    format!("{} is not one of {}", short(v), names.join(", "))
 }
 
 /// A value as a short text for messages (long ones cut).

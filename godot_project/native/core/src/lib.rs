@@ -28,6 +28,7 @@ pub mod pose;
 pub mod runtime;
 pub mod terrain;
 pub mod transition;
+pub mod typed;
 
 pub use error::LoadError;
 pub use json::{load_json_file, parse_json};

@@ -97,7 +97,10 @@ fn not_a_library() {
         "lib.json: $.format: \"muybridge-gait\" is not one of \"muybridge-gait-library\"",
     );
     let e = error_of(|d| *d = Value::Array(vec![]));
-    starts(&e, "lib.json: $: expected an object, got array []");
+    starts(
+        &e,
+        "lib.json: $: invalid type: sequence, expected struct LibraryDoc",
+    );
 }
 
 #[test]
@@ -105,7 +108,7 @@ fn wrong_types_and_missing_fields_name_their_path() {
     let e = error_of(|d| d["gaits"]["trot"]["kinematics"]["froude"][3] = "x".into());
     starts(
         &e,
-        "lib.json: $.gaits.trot.kinematics.froude[3]: expected a number, got string \"x\"",
+        "lib.json: $.gaits.trot.kinematics.froude[3]: invalid type: string \"x\", expected f64",
     );
     let e = error_of(|d| {
         d["gaits"]["canter"]["power_laws"]
@@ -115,7 +118,7 @@ fn wrong_types_and_missing_fields_name_their_path() {
     });
     starts(
         &e,
-        "lib.json: $.gaits.canter.power_laws: missing the required field \"duty_factor_hind\"",
+        "lib.json: $.gaits.canter.power_laws: missing field `duty_factor_hind`",
     );
     let e = error_of(|d| d["kgts"]["mode"] = "cruise".into());
     starts(
@@ -123,7 +126,10 @@ fn wrong_types_and_missing_fields_name_their_path() {
         "lib.json: $.kgts.mode: \"cruise\" is not one of \"automatic\", \"manual\"",
     );
     let e = error_of(|d| d["gaits"]["walk"]["bogus"] = 1.into());
-    starts(&e, "lib.json: $.gaits.walk: unexpected field \"bogus\"");
+    starts(
+        &e,
+        "lib.json: $.gaits.walk: unknown field `bogus`, expected one of `symmetry`",
+    );
     let e = error_of(|d| d["gaits"]["walk"]["phase_offsets_percent"]["HL"] = 100.0.into());
     starts(
         &e,
@@ -339,4 +345,56 @@ fn the_shared_reject_vectors_are_refused_at_their_place() {
             "{name}: {message} has none of {phrases:?}"
         );
     }
+}
+
+#[test]
+fn objects_are_objects_and_nullable_fields_are_still_required() {
+    // serde's own value reader would take an object's fields as an array, in order
+    let e = error_of(|d| d["gaits"]["walk"]["froude"] = serde_json::json!([0.0, 1.5]));
+    starts(
+        &e,
+        "lib.json: $.gaits.walk.froude: invalid type: sequence, expected struct FroudeRange",
+    );
+    let e = error_of(|d| {
+        d["skeleton"]["bones"][0]["geometry"] =
+            serde_json::json!(["box", [0.0, 0.0, 0.0], [1.0, 1.0, 1.0]])
+    });
+    starts(
+        &e,
+        "lib.json: $.skeleton.bones[0].geometry: invalid type: sequence, expected an object",
+    );
+    let e = error_of(|d| d["skeleton"]["bones"][0]["geometry"]["extra"] = 1.into());
+    starts(
+        &e,
+        "lib.json: $.skeleton.bones[0].geometry: unknown field `extra`",
+    );
+    // null where the schema allows it, but present
+    let e = error_of(|d| {
+        d["gaits"]["trot"]["adjuster"]
+            .as_object_mut()
+            .unwrap()
+            .remove("source");
+    });
+    starts(
+        &e,
+        "lib.json: $.gaits.trot.adjuster: missing field `source`",
+    );
+    let mut d = doc();
+    d["gaits"]["trot"]["adjuster"]["source"] = Value::Null;
+    let lib = Library::from_value(&d, "lib.json").unwrap();
+    assert_eq!(lib.gaits[1].adjuster_source, None);
+    // the optional blocks read as their defaults
+    let mut d = doc();
+    let kgts = d["kgts"].as_object_mut().unwrap();
+    kgts.remove("steering");
+    kgts["planting"].as_object_mut().unwrap().remove("arc");
+    let lib = Library::from_value(&d, "lib.json").unwrap();
+    assert_eq!(lib.settings.steering, Default::default());
+    assert_eq!(lib.settings.planting.arc, 0.0);
+    // a count is a JSON integer
+    let e = error_of(|d| d["kgts"]["planting"]["iterations"] = 4.5.into());
+    starts(
+        &e,
+        "lib.json: $.kgts.planting.iterations: invalid type: floating point `4.5`, expected usize",
+    );
 }

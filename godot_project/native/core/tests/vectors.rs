@@ -389,7 +389,7 @@ fn replay_plan(v: &Vector) {
 fn replay_events(v: &Vector) {
     let lib = &v.lib;
     let input = &v.doc["input"];
-    let settings = Settings::from_json(&muybridge_core::doc::Node::root(&input["settings"]))
+    let settings = Settings::from_value(&input["settings"], "$.input.settings")
         .unwrap_or_else(|e| panic!("{}: input.settings: {e}", v.name));
     let froude = input["froude"].as_f64().unwrap();
     let times = sample_times(v);
