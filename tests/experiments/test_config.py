@@ -129,3 +129,21 @@ def test_the_flight_component_keeps_older_runs_identities(tmp_path):
     assert flight.key() != plain.key()
     assert flight.to_dict()["fitness"]["flight_hind"] == 0.2
     assert flight.fitness.weights.flight_fore == 0.27
+
+
+def test_the_cadence_keeps_older_runs_identities_and_is_bounded(tmp_path):
+    base = (REPO_ROOT / "data" / "experiments" / "trot-concatenating.toml").read_text()
+    plain = load_config("trot-concatenating")
+    assert plain.sim.cadence == 1.0 and "cadence" not in plain.to_dict()["sim"]
+    one, quick = tmp_path / "one.toml", tmp_path / "quick.toml"
+    one.write_text(base.replace("[sim]", "[sim]\ncadence = 1.0", 1))
+    quick.write_text(base.replace("[sim]", "[sim]\ncadence = 1.1", 1))
+    assert load_config(one).key() == plain.key()
+    c = load_config(quick)
+    assert c.sim.cadence == 1.1 and c.key() != plain.key()
+    assert c.to_dict()["sim"]["cadence"] == 1.1
+    bad = tmp_path / "bad.toml"
+    bad.write_text(base.replace("[sim]", "[sim]\ncadence = 3.0", 1))
+    with pytest.raises(ConfigError, match="cadence") as e:
+        load_config(bad)
+    assert e.value.line is not None

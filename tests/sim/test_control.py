@@ -25,6 +25,12 @@ def test_stride_frequency_from_the_froude_number(skeleton):
     v3 = math.sqrt(3.0 * 9.81 * H)
     assert math.isclose(canter.stride_frequency, v3 / (1.9 * 3.0 ** 0.40 * H), rel_tol=1e-12)
     assert canter.limb_offsets == (0.0, 0.80, 0.80, 0.50)  # Table B.3
+    # a quicker cadence plays the same gait faster; nothing else changes
+    quick = GaitPlan.for_froude(skeleton, "trot", 1.0, cadence=1.1)
+    assert math.isclose(quick.stride_frequency, 1.1 * plan.stride_frequency, rel_tol=1e-12)
+    assert quick.limb_offsets == plan.limb_offsets
+    with pytest.raises(ValueError, match="cadence"):
+        GaitPlan.for_froude(skeleton, "trot", 1.0, cadence=0.0)
 
 
 def test_timeline(skeleton):

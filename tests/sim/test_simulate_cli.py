@@ -67,6 +67,19 @@ def test_human_output_and_errors(tmp_path, capsys):
     assert code == 2 and "weights" in err
     code, _, err = run_cli(["simulate", SEED, "--terrain", "moon"], capsys)
     assert code == 2 and "moon" in err
+    code, _, err = run_cli(["simulate", SEED, "--cadence", "0"], capsys)
+    assert code == 2 and "--cadence" in err
+
+
+def test_a_quicker_cadence_plays_the_gait_faster_against_the_same_predictions(capsys):
+    args = ["simulate", SEED, "--cycles", "1", "--warmup", "1", "--json"]
+    _, out, _ = run_cli(args, capsys)
+    _, quick, _ = run_cli(args + ["--cadence", "1.2"], capsys)
+    a, b = json.loads(out), json.loads(quick)
+    assert a["cadence"] == 1.0 and b["cadence"] == 1.2
+    assert b["stride_frequency"] == pytest.approx(1.2 * a["stride_frequency"], rel=1e-12)
+    assert b["predicted"] == a["predicted"]
+    assert b["sim_seconds"] < a["sim_seconds"]  # the same cycles, each shorter
 
 
 def test_quaternions():

@@ -24,6 +24,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--offsets", metavar="FL,FR,HL,HR",
                    help="limb phase offsets in [0, 1) instead of the gait's Table B.3 pattern")
     add_profile_flag(p)
+    p.add_argument("--cadence", type=float, default=1.0,
+                   help="cycle frequency over the profile's predicted stride frequency "
+                   "(default 1; the predictions scored against stay)")
     p.add_argument("--cycles", type=int, default=4, help="measured gait cycles (default 4)")
     p.add_argument("--warmup", type=int, default=2,
                    help="cycles after release not measured, the ramp inside (default 2)")
@@ -94,7 +97,8 @@ def run(args: argparse.Namespace) -> CommandResult:
                             ("--warmup", args.warmup, args.warmup >= 1),
                             ("--dt", args.dt, 0 < args.dt <= 0.01),
                             ("--fps", args.fps, args.fps > 0),
-                            ("--friction", args.friction, 0 < args.friction <= 10)):
+                            ("--friction", args.friction, 0 < args.friction <= 10),
+                            ("--cadence", args.cadence, 0.5 <= args.cadence <= 2)):
         if not ok:
             raise ConfigError(f"{name} {value} is out of range")
     offsets = _offsets(args.offsets)
@@ -108,7 +112,8 @@ def run(args: argparse.Namespace) -> CommandResult:
     config = SimConfig(gait=args.gait, froude=args.froude, cycles=args.cycles,
                        warmup_cycles=args.warmup, ramp_cycles=min(1.0, args.warmup),
                        physics=physics, backend=args.backend, threads=args.threads,
-                       terrain=args.terrain, profile=args.profile, offsets=offsets)
+                       terrain=args.terrain, profile=args.profile, offsets=offsets,
+                       cadence=args.cadence)
     weights = _weights(args.weights)
     start = time.perf_counter()
     fitness = PhysicsFitness(config, weights, skeleton=args.model, kd=args.kd)
@@ -126,6 +131,7 @@ def run(args: argparse.Namespace) -> CommandResult:
     data = {
         "gait_file": str(path), "gait": args.gait, "froude": args.froude,
         "profile": config.profile, "offsets": list(sim.plan.limb_offsets),
+        "cadence": config.cadence, "stride_frequency": sim.plan.stride_frequency,
         "backend": args.backend, "terrain": args.terrain,
         "valid": ev.valid, "fitness": ev.fitness, "invalid_reason": ev.invalid_reason,
         "out_of_range": ev.out_of_range, "components": ev.components, "errors": ev.errors,
@@ -157,7 +163,9 @@ def run(args: argparse.Namespace) -> CommandResult:
                                                   for k, v in ev.components.items()))
     lines += [
         f"  predicted   v {pred.velocity:.2f} m/s  stride {pred.stride_length:.2f} m  duty "
-        f"{pred.duty_fore:.3f}/{pred.duty_hind:.3f}  f {pred.stride_frequency:.3f} Hz",
+        f"{pred.duty_fore:.3f}/{pred.duty_hind:.3f}  f {pred.stride_frequency:.3f} Hz"
+        + (f"  (played at {sim.plan.stride_frequency:.3f} Hz, cadence {config.cadence:g})"
+           if config.cadence != 1 else ""),
         "  duty factor " + "  ".join(f"{k} {v:.3f}" for k, v in m.duty_factor.items()),
         "  stride (m)  " + "  ".join(f"{k} {v:.3f}" for k, v in m.stride_length.items()),
         f"  distance {m.distance:.2f} m in {m.measured_seconds:.2f} s ({m.velocity:.2f} m/s), "

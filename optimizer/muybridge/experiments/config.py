@@ -27,6 +27,7 @@ A config file (examples in `data/experiments/`)::
     offsets = [0, 0.5, 0.5, 0]          # limb phase offsets (default: the gait's Table B.3)
     friction = 1.0                      # ground friction
     balance = "torques"                 # or "off": the §7.2.2 corrective torques
+    cadence = 1.0                       # cycle frequency / the profile's stride frequency
 
     [fitness]                           # weights (eq 8.4-8.9) and how invalid motion scores
     stride = 1.0
@@ -235,6 +236,8 @@ class OptimiseConfig:
             sim["balance"] = "off"
         if sim.get("offsets") is not None:
             sim["offsets"] = list(sim["offsets"])
+        if sim["cadence"] == SimConfig().cadence:
+            sim.pop("cadence")
         opt: dict[str, Any] = {
             "name": self.name, "description": self.description, "thesis": self.thesis,
             "gait": self.gait, "froude": self.froude, "grammar": self.grammar,
@@ -599,6 +602,7 @@ def _parse_sim(data: object, fail: Fail, gait: str, froude: float) -> SimConfig:
         terrain=terrain,
         profile=t.str("profile", d.profile, choices=PROFILES),  # type: ignore[arg-type]
         offsets=None if offsets is None else tuple(float(o) for o in offsets),
+        cadence=t.float("cadence", d.cadence, 0.5, 2.0),
     )
     t.done()
     return sim

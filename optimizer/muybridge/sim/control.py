@@ -90,8 +90,12 @@ class GaitPlan:
     @classmethod
     def for_froude(cls, skeleton: Skeleton, gait: str, froude: float,
                    profile: str = biomech.DEFAULT_PROFILE,
-                   offsets: Sequence[float] | None = None, **kw: object) -> GaitPlan:
-        """`offsets`: limb phase offsets FL FR HL HR instead of the gait's Table B.3 ones."""
+                   offsets: Sequence[float] | None = None, cadence: float = 1.0,
+                   **kw: object) -> GaitPlan:
+        """`offsets`: limb phase offsets FL FR HL HR instead of the gait's Table B.3 ones;
+        `cadence`: the cycle frequency over the predicted stride frequency."""
+        if not (cadence > 0 and math.isfinite(cadence)):
+            raise ValueError(f"cadence must be a positive number, got {cadence}")
         if offsets is None:
             offsets = gait_offsets(gait)
         else:
@@ -99,7 +103,7 @@ class GaitPlan:
             if len(offsets) != 4 or not all(0 <= o < 1 for o in offsets):
                 raise ValueError("limb phase offsets: four numbers in [0, 1) (FL FR HL HR)")
         f = biomech.predict_gait(gait, froude, skeleton.hip_height,
-                                 profile=profile).stride_frequency
+                                 profile=profile).stride_frequency * cadence
         return cls(gait=gait, froude=froude, stride_frequency=f, limb_offsets=offsets,
                    **kw)  # type: ignore[arg-type]
 

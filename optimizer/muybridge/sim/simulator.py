@@ -45,6 +45,11 @@ class SimConfig:
     # limb phase offsets FL FR HL HR instead of the gait's Table B.3 pattern (novel patterns,
     # the Motion Lab's phase edits); the gait still picks the Table 4.2 stride law
     offsets: tuple[float, float, float, float] | None = None
+    # the motion's cycle frequency over the profile's stride frequency (eq 4.4 or the
+    # profile's law): 1 plays the prediction; above 1 a faster cadence, so that a limb whose
+    # stance sweep cannot reach the predicted stride can still reach the predicted speed
+    # (results/speed-cap/README.md). The predictions scored against do not change.
+    cadence: float = 1.0
 
     def with_(self, **kw: object) -> SimConfig:
         return replace(self, **kw)  # type: ignore[arg-type]
@@ -91,7 +96,7 @@ class Simulator:
             skeleton, cfg.gait, cfg.froude, cfg.profile, timestep=cfg.physics.timestep,
             cycles=cfg.cycles,
             warmup_cycles=cfg.warmup_cycles, ramp_cycles=cfg.ramp_cycles,
-            lock_time=cfg.lock_time, offsets=cfg.offsets)
+            lock_time=cfg.lock_time, offsets=cfg.offsets, cadence=cfg.cadence)
         self.backend: PhysicsBackend = make_backend(cfg.backend, self.horse, cfg.threads)
 
     def close(self) -> None:
